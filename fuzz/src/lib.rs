@@ -17,13 +17,17 @@
 use std::borrow::Cow;
 
 use snell_core::{
-    bvh, Bvh, BvhNode, Fixed, Light, Material, Object, Real, Renderer, Rgb, Scene, Stats, Vec3,
-    FLAT_LIST_MAX, MAX_CROSSINGS, MAX_RAYS_PER_PIXEL,
+    bvh, Bvh, BvhNode, Fixed, Image, Light, Material, Object, Real, Renderer, Rgb, Scene, Stats,
+    TexelFormat, Texture, TriangleUv, Vec3, FLAT_LIST_MAX, MAX_CROSSINGS, MAX_RAYS_PER_PIXEL,
 };
 use snell_dsl::{
-    capacities, nff_capacities, parse_nff, parse_scene, Capacities, ErrorKind, MaterialName,
-    NffBuffers, NffCapacities, ParseError, SceneBuffers,
+    capacities, image_files, nff_capacities, parse_nff, parse_scene, Capacities, ErrorKind,
+    MaterialName, NamedImage, NffBuffers, NffCapacities, ParseError, SceneBuffers,
 };
+
+/// The texels every image a fuzzed scene names is given: 2x2 RGB888, red, green, blue and white, so
+/// that image textures (bilinear and nearest, every wrap mode) are sampled like any other.
+static TEXELS: [u8; 12] = [255, 0, 0, 0, 255, 0, 0, 0, 255, 255, 255, 255];
 
 /// Width and height of the images [`parse_render`] renders.
 pub const RENDER_SIZE: u32 = 8;
@@ -106,7 +110,16 @@ pub fn with_snl<R: Real, T>(
     let mut m = vec![Material::<R>::default(); caps.materials];
     let mut l = vec![Light::<R>::default(); caps.lights];
     let mut n = vec![MaterialName::default(); caps.materials];
-    let p = parse_scene::<R>(src, SceneBuffers::new(&mut o, &mut m, &mut l, &mut n))?;
+    let mut t = vec![Texture::<R>::default(); caps.textures];
+    let mut tn = vec![MaterialName::default(); caps.textures];
+    let mut uv = vec![TriangleUv::<R>::default(); caps.triangle_uvs];
+    let image = Image::new(&TEXELS, 2, 2, TexelFormat::Rgb888).expect("a valid 2x2 image");
+    let images: Vec<NamedImage<'_>> = image_files(src)
+        .map(|name| NamedImage { name, image })
+        .collect();
+    let buffers = SceneBuffers::new(&mut o, &mut m, &mut l, &mut n)
+        .with_textures(&mut t, &mut tn, &mut uv, &images);
+    let p = parse_scene::<R>(src, buffers)?;
     check_scene(src, &p.scene, p.width, p.height);
     assert_eq!(p.material_names.len(), p.scene.materials.len(), "{src:?}");
     Ok(f(&p.scene, p.width, p.height))
@@ -211,6 +224,8 @@ pub fn snl_text(src: &str) {
         objects: caps.objects.min(1),
         materials: caps.materials.min(1),
         lights: 0,
+        textures: caps.textures.min(1),
+        triangle_uvs: caps.triangle_uvs.min(1),
     };
     check_small(src, "f.snl", with_snl::<f32, _>(src, small, |_, _, _| ()));
 }

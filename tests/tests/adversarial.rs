@@ -215,13 +215,17 @@ fn more_statements_than_storage_are_located_too_many_errors() {
         Capacities {
             objects: 3,
             materials: 3,
-            lights: 3
+            lights: 3,
+            textures: 0,
+            triangle_uvs: 0,
         }
     );
     let with = |objects, materials, lights| Capacities {
         objects,
         materials,
         lights,
+        textures: 0,
+        triangle_uvs: 0,
     };
     let too_many = |what, capacity| ErrorKind::TooMany { what, capacity };
     for ty in ["f32", "f64", "fixed"] {
