@@ -91,7 +91,10 @@ pub fn refract<R: Real>(
     }
     let c2 = k.sqrt();
     let inv_eta = eta.recip();
-    let t = v * inv_eta + n * (c1 * inv_eta - c2);
+    // Unit in exact arithmetic; normalised because `k` loses `eta^-2` times the rounding of `c1`: leaving
+    // a medium of index 1000 in f32, `k` is off by about 0.1 and `|t|` by tens of percent, which would
+    // then feed highlights (`(R . V)^e` of a non-unit `R`) and the next surface's `c1`.
+    let t = (v * inv_eta + n * (c1 * inv_eta - c2)).normalize();
     let f = match model {
         FresnelModel::Exact => fresnel_exact(c1, c2, n1, n2),
         FresnelModel::Schlick => fresnel_schlick(c1, c2, n1, n2),
@@ -173,6 +176,41 @@ mod tests {
         assert_eq!(ior_preset("crown_glass"), Some(1.52));
         assert_eq!(ior_preset("Diamond"), Some(2.42));
         assert_eq!(ior_preset("unobtainium"), None);
+    }
+
+    /// Leaving a medium of very high index near the normal, `k` is dominated by rounding; the refracted
+    /// direction must still be a unit vector (found by fuzzing: a non-unit `T` made `(R . V)^1314`
+    /// infinite). Every direction with `k > 0` is swept, in f32 and f64.
+    #[test]
+    fn refracted_direction_is_unit_at_extreme_indices() {
+        fn sweep<R: Real>(tolerance: f64) {
+            let n = Vec3::new(R::ZERO, R::ONE, R::ZERO);
+            for ior in [1.0001, 1.5, 2.42, 100.0, 1075.0, 1.0e4] {
+                let ior = R::from_f64(ior);
+                for i in 0..2000 {
+                    // Incidence from the normal up to just past the critical angle of leaving `ior`.
+                    let theta = (i as f64 / 2000.0) * (1.0 / ior.to_f64()).asin() * 1.01;
+                    let v = Vec3::new(R::from_f64(theta.sin()), R::from_f64(-theta.cos()), R::ZERO)
+                        .normalize();
+                    let c1 = -v.dot(n);
+                    for (n1, n2) in [(ior, R::ONE), (R::ONE, ior)] {
+                        if let Interface::Refract { t, f, .. } =
+                            refract(v, n, c1, n1, n2, FresnelModel::Exact)
+                        {
+                            let len = t.length().to_f64();
+                            assert!(
+                                (len - 1.0).abs() <= tolerance,
+                                "|t| = {len}, ior {n1:?} -> {n2:?}"
+                            );
+                            assert!(t.dot(n) < R::ZERO, "t on the incident side");
+                            assert!((0.0..=1.0).contains(&f.to_f64()));
+                        }
+                    }
+                }
+            }
+        }
+        sweep::<f32>(4.0 * f32::EPSILON as f64);
+        sweep::<f64>(4.0 * f64::EPSILON);
     }
 
     #[test]

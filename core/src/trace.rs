@@ -784,7 +784,9 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                     Lobe::Lambert { color, .. } => out += cl * color * (c.weight * cos),
                     Lobe::Highlight { exponent } => {
                         let r = nf * (cos * R::TWO) - l;
-                        let s = r.dot(wo);
+                        // At most 1 for unit vectors; clamped so that rounding cannot grow it
+                        // through a large exponent.
+                        let s = r.dot(wo).min(R::ONE);
                         if s > R::ZERO {
                             out += cl * (c.weight * phong_power(s, exponent));
                         }
