@@ -191,6 +191,7 @@ impl Real for Fixed {
     const HALF: Self = Fixed::from_bits(ONE_BITS / 2);
     const INFINITY: Self = Fixed::MAX;
     const NAME: &'static str = "fixed";
+    const EXACT_INTEGERS: u32 = i16::MAX as u32;
     const LIMITS: Option<Limits> = Some(Limits {
         max_coordinate: 1000.0,
         max_radius: 90.0,

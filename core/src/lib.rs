@@ -44,6 +44,7 @@ pub mod polygon;
 pub mod pool;
 pub mod ray;
 pub mod real;
+pub mod sample;
 pub mod scene;
 pub mod shape;
 pub mod texture;
@@ -61,8 +62,12 @@ pub use optics::{FresnelModel, Interface};
 pub use pool::Pool;
 pub use ray::{offset_ray_origin, Ray};
 pub use real::{Limits, Real};
+pub use sample::{
+    Antialias, AntialiasError, Sampler, SpanError, SpanState, DEFAULT_CONTRAST, MAX_ADAPTIVE_DEPTH,
+    MAX_SAMPLES,
+};
 pub use scene::{
-    Camera, CameraError, CameraRays, FieldOfView, Light, Object, RenderSettings, Scene,
+    Camera, CameraError, CameraRays, FieldOfView, GridPoints, Light, Object, RenderSettings, Scene,
 };
 pub use shape::{check_limits, Hit, LimitError, LimitKind, Shape, ShapeError};
 pub use texture::{

@@ -68,6 +68,9 @@ pub trait Real:
     /// The documented working range, for types whose range is small enough to matter (`None` for floats,
     /// whose range no scene approaches).
     const LIMITS: Option<Limits> = None;
+    /// Every integer from 0 to this converts exactly with [`Real::from_u32`] (`2^24` for `f32`, all of
+    /// `u32` for `f64`, 32767 for Q16.16). Camera rays form their numerators from such integers.
+    const EXACT_INTEGERS: u32;
 
     /// Converts from `f64`, rounding to nearest. Used for scene input and constants.
     fn from_f64(v: f64) -> Self;
@@ -75,7 +78,8 @@ pub trait Real:
     fn to_f64(self) -> f64;
     /// Converts to `f32`.
     fn to_f32(self) -> f32;
-    /// Converts a small integer (pixel coordinates, counts) exactly.
+    /// Converts a small integer (pixel coordinates, counts) exactly: every integer up to
+    /// [`Real::EXACT_INTEGERS`].
     fn from_u32(v: u32) -> Self;
 
     /// Square root; `x < 0` gives NaN for floats, so callers check the sign first.
@@ -184,7 +188,7 @@ pub trait Real:
 }
 
 macro_rules! float_real {
-    ($t:ty, $name:literal, $sqrt:ident, $exp:ident, $ln:ident, $pow:ident, $floor:ident) => {
+    ($t:ty, $name:literal, $exact:expr, $sqrt:ident, $exp:ident, $ln:ident, $pow:ident, $floor:ident) => {
         impl Real for $t {
             const ZERO: Self = 0.0;
             const ONE: Self = 1.0;
@@ -192,6 +196,7 @@ macro_rules! float_real {
             const HALF: Self = 0.5;
             const INFINITY: Self = <$t>::INFINITY;
             const NAME: &'static str = $name;
+            const EXACT_INTEGERS: u32 = $exact;
 
             #[inline(always)]
             fn from_f64(v: f64) -> Self {
@@ -258,8 +263,17 @@ macro_rules! float_real {
     };
 }
 
-float_real!(f32, "f32", sqrtf, expf, logf, powf, floorf);
-float_real!(f64, "f64", sqrt, exp, log, pow, floor);
+float_real!(
+    f32,
+    "f32",
+    1 << f32::MANTISSA_DIGITS,
+    sqrtf,
+    expf,
+    logf,
+    powf,
+    floorf
+);
+float_real!(f64, "f64", u32::MAX, sqrt, exp, log, pow, floor);
 
 /// Tangent in `f64`, for set-up code (camera) that runs once per image, not per ray.
 pub(crate) fn tan_f64(x: f64) -> f64 {

@@ -4,6 +4,7 @@ use crate::material::Material;
 use crate::optics::FresnelModel;
 use crate::ray::Ray;
 use crate::real::{tan_f64, Real};
+use crate::sample::Antialias;
 use crate::shape::Shape;
 use crate::texture::{Texture, TriangleUv};
 use crate::vec3::{Rgb, Vec3};
@@ -72,29 +73,58 @@ pub enum CameraError {
     BadUp,
     /// The field of view is not strictly between 0 and 180 degrees.
     BadFov,
-    /// Width or height is zero.
+    /// Width or height is zero, or a grid has no points per pixel.
     EmptyImage,
+    /// The grid of sample positions is finer than the numeric type places exactly: its numerators,
+    /// twice the number of positions across the image, pass [`Real::EXACT_INTEGERS`] (Q16.16: 32767, so
+    /// 16383 positions across, such as 1023 pixels of 16 samples each).
+    GridTooFine {
+        /// The most positions across either side that the numeric type allows.
+        max_positions: u32,
+    },
 }
 
 impl core::fmt::Display for CameraError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        f.write_str(match self {
-            CameraError::NoDirection => "camera eye and look-at are the same point",
-            CameraError::BadUp => "camera up vector is zero or parallel to the view direction",
-            CameraError::BadFov => "field of view must be between 0 and 180 degrees",
-            CameraError::EmptyImage => "image width and height must be at least 1",
-        })
+        match self {
+            CameraError::NoDirection => f.write_str("camera eye and look-at are the same point"),
+            CameraError::BadUp => {
+                f.write_str("camera up vector is zero or parallel to the view direction")
+            }
+            CameraError::BadFov => f.write_str("field of view must be between 0 and 180 degrees"),
+            CameraError::EmptyImage => f.write_str("image width and height must be at least 1"),
+            CameraError::GridTooFine { max_positions } => write!(
+                f,
+                "too many sample positions across the image for this numeric type: at most \
+                 {max_positions} (pixels times samples per side)"
+            ),
+        }
     }
 }
 
 impl core::error::Error for CameraError {}
 
-/// Primary-ray generator for one image size. The direction through pixel `(x, y)` is
+/// Which points of a grid of `n x n` cells per pixel camera rays go through (see [`Camera::grid_rays`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GridPoints {
+    /// The centres of the cells: `n W x n H` positions, the pixel centres for `n = 1`.
+    Centres,
+    /// The corners of the cells: `(n W + 1) x (n H + 1)` positions, shared by neighbouring cells and
+    /// pixels.
+    Corners,
+}
+
+/// Primary-ray generator for one image size and grid of sample positions. For pixel centres
+/// ([`Camera::rays`]) the direction through pixel `(x, y)` is
 /// `normalize(fwd + right * (2x - (W - 1)) / dx + up * ((H - 1) - 2y) / dy)`, with `dx = W`, `dy = H` and
 /// `right`, `up` scaled by the half-extent of the image plane for the vertical field of view (pixel centres
 /// at `x + 0.5`), or `dx = W - 1`, `dy = H - 1` for NFF's convention (the angle spans the first and last
-/// pixel centres). The integer numerators are exact in every numeric type and the one division rounds
-/// once, so fixed point places pixels to within one unit in the last place.
+/// pixel centres). A grid of `n x n` cells per pixel ([`Camera::grid_rays`]) is the same formula over
+/// the finer grid: cell centres are the pixel centres of an `n W x n H` image (numerator `2X - (n W - 1)`,
+/// `dx = n W` or `n (W - 1)`), cell corners have numerator `2X - n W`. The integer numerators are exact in
+/// every numeric type (up to [`Real::EXACT_INTEGERS`], checked at set-up) and the one division rounds
+/// once, so fixed point places rays to within one unit in the last place, and the one-sample grid is
+/// the pixel centres bit for bit.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CameraRays<R> {
     eye: Vec3<R>,
@@ -108,14 +138,48 @@ pub struct CameraRays<R> {
 }
 
 impl<R: Real> Camera<R> {
-    /// Sets up primary rays for a `width x height` image.
+    /// Sets up primary rays through the pixel centres of a `width x height` image.
     ///
     /// # Errors
     /// [`CameraError`] for a degenerate view or image.
     pub fn rays(&self, width: u32, height: u32) -> Result<CameraRays<R>, CameraError> {
-        if width == 0 || height == 0 {
+        self.grid_rays(width, height, 1, GridPoints::Centres)
+    }
+
+    /// Sets up primary rays through the cell centres or corners of a grid of `per_pixel x per_pixel`
+    /// cells in each pixel of a `width x height` image. [`CameraRays::ray`] then takes grid coordinates:
+    /// `X = per_pixel * x + i` for cell `i` of pixel column `x` (centres, `X < per_pixel * width`), or for
+    /// the corner `i` cells right of the pixel's left edge (corners, `X <= per_pixel * width`).
+    ///
+    /// # Errors
+    /// [`CameraError`] for a degenerate view or image, `per_pixel` 0, or a grid too fine for `R`
+    /// ([`CameraError::GridTooFine`]).
+    ///
+    /// # Examples
+    /// ```
+    /// use snell_core::{Camera, GridPoints};
+    /// let camera = Camera::<f32>::default();
+    /// // The centre cell of a 3 x 3 grid is the pixel centre.
+    /// let fine = camera.grid_rays(8, 6, 3, GridPoints::Centres).unwrap();
+    /// let pixels = camera.rays(8, 6).unwrap();
+    /// assert_eq!(fine.ray(3 * 5 + 1, 3 * 2 + 1), pixels.ray(5, 2));
+    /// ```
+    pub fn grid_rays(
+        &self,
+        width: u32,
+        height: u32,
+        per_pixel: u32,
+        points: GridPoints,
+    ) -> Result<CameraRays<R>, CameraError> {
+        if width == 0 || height == 0 || per_pixel == 0 {
             return Err(CameraError::EmptyImage);
         }
+        // The numerators reach twice the positions across: each must be an exact integer of `R`.
+        let max_positions = R::EXACT_INTEGERS / 2;
+        let (nw, nh) = match (width.checked_mul(per_pixel), height.checked_mul(per_pixel)) {
+            (Some(nw), Some(nh)) if nw.max(nh) <= max_positions => (nw, nh),
+            _ => return Err(CameraError::GridTooFine { max_positions }),
+        };
         // Set-up in f64: it runs once per image.
         let eye = Vec3::<f64>::from_f64(self.eye.to_f64());
         let at = Vec3::<f64>::from_f64(self.look_at.to_f64());
@@ -131,7 +195,7 @@ impl<R: Real> Camera<R> {
                     return Err(CameraError::BadFov);
                 }
                 let th = tan_f64(deg.to_radians() * 0.5);
-                (th * w / h, th, width, height)
+                (th * w / h, th, nw, nh)
             }
             FieldOfView::NffCenters(deg) => {
                 let deg = deg.to_f64();
@@ -140,20 +204,29 @@ impl<R: Real> Camera<R> {
                 }
                 let t = tan_f64(deg.to_radians() * 0.5);
                 // A single row or column looks straight ahead (numerator 0; any non-zero denominator).
-                (t, t, (width - 1).max(1), (height - 1).max(1))
+                (
+                    t,
+                    t,
+                    (width - 1).max(1) * per_pixel,
+                    (height - 1).max(1) * per_pixel,
+                )
             }
         };
         if !(sx.is_finite() && sy.is_finite()) {
             return Err(CameraError::BadFov);
         }
+        let (off_x, off_y) = match points {
+            GridPoints::Centres => (nw - 1, nh - 1),
+            GridPoints::Corners => (nw, nh),
+        };
         let cvt = |v: Vec3<f64>| Vec3::<R>::from_f64(v.to_f64());
         Ok(CameraRays {
             eye: self.eye,
             fwd: cvt(fwd),
             right: cvt(right * sx),
             up: cvt(up * sy),
-            off_x: R::from_u32(width - 1),
-            off_y: R::from_u32(height - 1),
+            off_x: R::from_u32(off_x),
+            off_y: R::from_u32(off_y),
             den_x: R::from_u32(den_x),
             den_y: R::from_u32(den_y),
         })
@@ -161,7 +234,8 @@ impl<R: Real> Camera<R> {
 }
 
 impl<R: Real> CameraRays<R> {
-    /// The primary ray through the centre of pixel `(x, y)`, `y = 0` at the top.
+    /// The primary ray through grid position `(x, y)`, `y = 0` at the top: the centre of pixel `(x, y)`
+    /// for [`Camera::rays`], a cell centre or corner for [`Camera::grid_rays`].
     #[inline]
     pub fn ray(&self, x: u32, y: u32) -> Ray<R> {
         let u = (R::from_u32(2 * x) - self.off_x) / self.den_x;
@@ -181,6 +255,8 @@ pub struct RenderSettings<R> {
     pub min_contribution: R,
     /// Fresnel model at dielectric interfaces.
     pub fresnel: FresnelModel,
+    /// How pixels are sampled (default: one ray through the centre); see [`crate::Sampler`].
+    pub antialias: Antialias<R>,
 }
 
 impl<R: Real> Default for RenderSettings<R> {
@@ -189,6 +265,7 @@ impl<R: Real> Default for RenderSettings<R> {
             max_depth: 8,
             min_contribution: R::from_f64(1.0 / 255.0),
             fresnel: FresnelModel::Exact,
+            antialias: Antialias::ONE_SAMPLE,
         }
     }
 }

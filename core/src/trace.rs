@@ -15,6 +15,7 @@ use crate::media::{priority, IorStack};
 use crate::optics::{beer_lambert, reflect, refract, Interface};
 use crate::ray::{offset_ray_origin, Ray};
 use crate::real::Real;
+use crate::sample::{AntialiasError, SpanState};
 use crate::scene::{CameraError, CameraRays, Scene};
 use crate::shape::{Hit, Shape};
 use crate::texture::scalar;
@@ -234,6 +235,8 @@ pub enum SceneError {
     BadSettings,
     /// The camera cannot produce rays.
     Camera(CameraError),
+    /// The antialiasing setting is out of range.
+    Antialias(AntialiasError),
 }
 
 impl core::fmt::Display for SceneError {
@@ -258,6 +261,7 @@ impl core::fmt::Display for SceneError {
                 "background, ambient, outside index of refraction or minimum contribution out of range",
             ),
             SceneError::Camera(e) => write!(f, "camera: {e}"),
+            SceneError::Antialias(e) => write!(f, "antialiasing: {e}"),
         }
     }
 }
@@ -312,6 +316,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         if !settings_ok {
             return Err(SceneError::BadSettings);
         }
+        s.antialias.check().map_err(SceneError::Antialias)?;
         let (features, radiance_bound) = analyse(scene);
         Ok(Self {
             scene,
@@ -371,7 +376,8 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             .map_err(SceneError::Camera)
     }
 
-    /// Renders pixels `x0..x0 + out.len()` of row `y`.
+    /// Renders pixels `x0..x0 + out.len()` of row `y`, one ray through each pixel position of `rays`
+    /// (whatever the scene's antialiasing setting: [`Sampler`](crate::Sampler) applies it).
     pub fn render_span(
         &self,
         rays: &CameraRays<R>,
@@ -386,11 +392,14 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         }
     }
 
-    /// Renders a `width x height` image span by span into `sink`, using `buffer` (one span: a row or
-    /// part of one; at least one pixel) as the only pixel storage.
+    /// Renders a `width x height` image span by span into `sink`, sampling pixels as the scene's
+    /// [`RenderSettings::antialias`](crate::RenderSettings::antialias) says, using `buffer` as the only
+    /// pixel storage: one span (a row or part of one; at least one pixel), after the sampler's scratch
+    /// ([`Sampler::scratch_len`](crate::Sampler::scratch_len): none for stratified sampling, a row of
+    /// corners and one pixel's grid for adaptive sampling).
     ///
     /// # Errors
-    /// [`RenderError`] if the camera is degenerate, the buffer is empty or the sink fails.
+    /// [`RenderError`] if the camera is degenerate, the buffer has no room for a span or the sink fails.
     pub fn render<S: PixelSink<R>>(
         &self,
         width: u32,
@@ -398,19 +407,24 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         buffer: &mut [Rgb<R>],
         sink: &mut S,
     ) -> Result<Stats, RenderError<S::Error>> {
-        let rays = self
-            .camera_rays(width, height)
-            .map_err(RenderError::Scene)?;
-        if buffer.is_empty() {
-            return Err(RenderError::EmptyBuffer);
+        let sampler = self.sampler(width, height).map_err(RenderError::Scene)?;
+        let needed = sampler.scratch_len();
+        if buffer.len() <= needed {
+            return Err(if needed == 0 {
+                RenderError::EmptyBuffer
+            } else {
+                RenderError::BufferTooSmall { needed: needed + 1 }
+            });
         }
+        let (scratch, buffer) = buffer.split_at_mut(needed);
+        let mut state = SpanState::new();
         let mut stats = Stats::default();
         for y in 0..height {
             let mut x0 = 0u32;
             while x0 < width {
                 let n = buffer.len().min((width - x0) as usize);
                 let span = &mut buffer[..n];
-                self.render_span(&rays, x0, y, span, &mut stats);
+                sampler.fill(x0, y, span, scratch, &mut state, &mut stats);
                 sink.write_span(x0, y, span).map_err(RenderError::Sink)?;
                 x0 += n as u32;
             }
@@ -915,6 +929,11 @@ pub enum RenderError<E> {
     Scene(SceneError),
     /// The span buffer has no room.
     EmptyBuffer,
+    /// The buffer cannot hold the sampler's scratch and a span of one pixel.
+    BufferTooSmall {
+        /// Pixels it must hold.
+        needed: usize,
+    },
     /// The sink failed.
     Sink(E),
 }
@@ -924,6 +943,9 @@ impl<E: core::fmt::Display> core::fmt::Display for RenderError<E> {
         match self {
             RenderError::Scene(e) => write!(f, "{e}"),
             RenderError::EmptyBuffer => f.write_str("span buffer is empty"),
+            RenderError::BufferTooSmall { needed } => {
+                write!(f, "the buffer must hold at least {needed} pixels")
+            }
             RenderError::Sink(e) => write!(f, "output: {e}"),
         }
     }

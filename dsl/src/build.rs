@@ -498,6 +498,13 @@ impl<'b, 'src, R: Real> Builder<'b, 'src, R> {
             CameraError::NoDirection => Fail::new(camera_kw, ErrorKind::CameraDirection),
             CameraError::BadUp => Fail::new(camera_kw, ErrorKind::CameraUp),
             CameraError::BadFov => Fail::new(camera_kw, ErrorKind::BadFov),
+            CameraError::GridTooFine { max_positions } => Fail::new(
+                image_kw,
+                ErrorKind::GridTooFine {
+                    ty: R::NAME,
+                    max_positions,
+                },
+            ),
         })?;
         let mut scene = Scene::new(
             self.objects.into_slice(),
@@ -554,7 +561,10 @@ fn camera<'s, R: Real>(n: CameraNode<'s>) -> Checked<'s, CameraDef<'s, R>> {
             CameraError::BadFov => {
                 Fail::new(n.fov.map_or(n.keyword, |t| t.span), ErrorKind::BadFov)
             }
-            CameraError::EmptyImage => Fail::new(n.keyword, ErrorKind::CameraDirection),
+            // A 1 x 1 image has neither.
+            CameraError::EmptyImage | CameraError::GridTooFine { .. } => {
+                Fail::new(n.keyword, ErrorKind::CameraDirection)
+            }
         });
     }
     Ok(CameraDef { camera, node: n })
@@ -572,6 +582,7 @@ fn settings<'s, R: Real>(n: RenderNode<'s>) -> Checked<'s, RenderSettings<R>> {
             non_negative::<R>(t, "min_contribution")
         })?,
         fresnel: n.fresnel.map_or(d.fresnel, |t| t.v),
+        antialias: d.antialias,
     })
 }
 

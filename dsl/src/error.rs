@@ -108,6 +108,14 @@ pub enum ErrorKind {
     SelectOfSelect,
     /// More than [`snell_core::MAX_BINDINGS`] textures on one material.
     TooManyTextures,
+    /// The image has more sample positions across (pixels times samples per side) than the numeric type
+    /// places exactly.
+    GridTooFine {
+        /// The numeric type (`"fixed"`).
+        ty: &'static str,
+        /// The most positions across it allows.
+        max_positions: u32,
+    },
 }
 
 /// A located error: 1-based line and column (in characters) of the offending token, and the token.
@@ -288,6 +296,11 @@ impl fmt::Display for Message<'_> {
                 f,
                 "too many textures on one material (at most {})",
                 snell_core::MAX_BINDINGS
+            ),
+            ErrorKind::GridTooFine { ty, max_positions } => write!(
+                f,
+                "too many sample positions across the image for {ty}: pixels times samples per side \
+                 must be at most {max_positions}"
             ),
         }
     }

@@ -529,6 +529,13 @@ impl<'b, 's, R: Real> Builder<'b, 's, R> {
             CameraError::NoDirection => Fail::new(at.span, ErrorKind::CameraDirection),
             CameraError::BadUp => Fail::new(up.span, ErrorKind::CameraUp),
             CameraError::BadFov => Fail::new(angle.span, ErrorKind::BadFov),
+            CameraError::GridTooFine { max_positions } => Fail::new(
+                w.span,
+                ErrorKind::GridTooFine {
+                    ty: R::NAME,
+                    max_positions,
+                },
+            ),
             CameraError::EmptyImage => Fail::new(
                 w.span,
                 ErrorKind::IntegerRange {

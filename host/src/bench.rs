@@ -29,7 +29,8 @@ use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressStyle};
 use snell_core::{
-    bvh, Bvh, BvhNode, FresnelModel, Real, RenderSettings, Renderer, Stats, FLAT_LIST_MAX,
+    bvh, Antialias, Bvh, BvhNode, FresnelModel, Real, RenderSettings, Renderer, Stats,
+    FLAT_LIST_MAX,
 };
 
 use crate::load::{read_scene_file, with_scene, CliError};
@@ -422,6 +423,7 @@ fn with_renderers<R: Real, T>(
                     max_depth: cfg.max_depth,
                     min_contribution: R::from_f64(cfg.cutoff.value),
                     fresnel: cfg.fresnel,
+                    antialias: Antialias::ONE_SAMPLE,
                 };
                 scene
             })
