@@ -8,17 +8,17 @@
 use nom::sequence::preceded;
 use nom::Parser;
 use snell_core::{
-    BindError, Camera, CameraError, Component, Dielectric, FieldOfView, Light, Lobe, Material,
-    MaterialError, Object, Pool, Real, RenderSettings, Rgb, Scene, Shape, Texture, TextureBinding,
-    TextureTarget, TriangleUv, Vec3,
+    Antialias, BindError, Camera, CameraError, Component, Dielectric, FieldOfView, Light, Lobe,
+    Material, MaterialError, Object, Pool, Real, RenderSettings, Rgb, Scene, Shape, Texture,
+    TextureBinding, TextureTarget, TriangleUv, Vec3, DEFAULT_CONTRAST,
 };
 
 use crate::error::{ErrorKind, Fail};
 use crate::lex;
 use crate::names::{MaterialName, Names};
 use crate::syntax::{
-    CameraNode, ComponentNode, Int, LightNode, LobeKind, MaterialHead, Num, RenderNode, ShapeKind,
-    ShapeNode, Statement, Vec3Tok,
+    AntialiasKind, CameraNode, ComponentNode, Int, LightNode, LobeKind, MaterialHead, Num,
+    RenderNode, ShapeKind, ShapeNode, Statement, Vec3Tok,
 };
 use crate::texture::{NamedImage, SelectNode, TextureNode};
 use crate::{ParsedScene, SceneBuffers, DEFAULT_HEIGHT, DEFAULT_WIDTH};
@@ -163,6 +163,9 @@ pub(crate) struct Builder<'b, 'src, R> {
     ambient: Option<Rgb<R>>,
     outside_ior: Option<R>,
     settings: Option<RenderSettings<R>>,
+    /// Where the number of samples was given (the `render` keyword if it was not), to locate a sample
+    /// grid too fine for the numeric type.
+    samples_at: Option<&'src str>,
     /// The material being read, between `material NAME {` and its `}`.
     material: Option<(MaterialHead<'src>, Material<R>)>,
     /// The `select` keyword of the material being read, if it has one.
@@ -186,6 +189,7 @@ impl<'b, 'src, R: Real> Builder<'b, 'src, R> {
             ambient: None,
             outside_ior: None,
             settings: None,
+            samples_at: None,
             material: None,
             selecting: None,
             textures: buffers.textures,
@@ -225,7 +229,9 @@ impl<'b, 'src, R: Real> Builder<'b, 'src, R> {
             }
             Statement::Render(n) => {
                 let s = settings::<R>(n)?;
-                once(&mut self.settings, n.keyword, s)
+                once(&mut self.settings, n.keyword, s)?;
+                self.samples_at = Some(n.samples.map_or(n.keyword, |t| t.span));
+                Ok(())
             }
             Statement::Light(n) => self.light(n),
             Statement::Material(head) => self.begin_material(head),
@@ -485,27 +491,35 @@ impl<'b, 'src, R: Real> Builder<'b, 'src, R> {
             Some(d) => (d.camera, d.node.keyword),
             None => (Camera::default(), &src[..0]),
         };
-        // Checked when the statement was read; only the image size is new. Kept as the final guarantee
-        // that a parsed scene produces camera rays.
-        camera.rays(width, height).map_err(|e| match e {
-            CameraError::EmptyImage => Fail::new(
-                image_kw,
-                ErrorKind::IntegerRange {
-                    min: 1,
-                    max: MAX_IMAGE_SIDE,
-                },
-            ),
-            CameraError::NoDirection => Fail::new(camera_kw, ErrorKind::CameraDirection),
-            CameraError::BadUp => Fail::new(camera_kw, ErrorKind::CameraUp),
-            CameraError::BadFov => Fail::new(camera_kw, ErrorKind::BadFov),
-            CameraError::GridTooFine { max_positions } => Fail::new(
-                image_kw,
-                ErrorKind::GridTooFine {
-                    ty: R::NAME,
-                    max_positions,
-                },
-            ),
-        })?;
+        // Checked when the statement was read; only the image size and the sample grid are new. Kept
+        // as the final guarantee that a parsed scene produces camera rays.
+        let settings = self.settings.unwrap_or_default();
+        let (per_pixel, points) = settings.antialias.grid();
+        let grid_at = match self.samples_at {
+            Some(at) if per_pixel > 1 => at,
+            _ => image_kw,
+        };
+        camera
+            .grid_rays(width, height, per_pixel, points)
+            .map_err(|e| match e {
+                CameraError::GridTooFine { max_positions } => Fail::new(
+                    grid_at,
+                    ErrorKind::GridTooFine {
+                        ty: R::NAME,
+                        max_positions,
+                    },
+                ),
+                CameraError::EmptyImage => Fail::new(
+                    image_kw,
+                    ErrorKind::IntegerRange {
+                        min: 1,
+                        max: MAX_IMAGE_SIDE,
+                    },
+                ),
+                CameraError::NoDirection => Fail::new(camera_kw, ErrorKind::CameraDirection),
+                CameraError::BadUp => Fail::new(camera_kw, ErrorKind::CameraUp),
+                CameraError::BadFov => Fail::new(camera_kw, ErrorKind::BadFov),
+            })?;
         let mut scene = Scene::new(
             self.objects.into_slice(),
             self.materials.into_slice(),
@@ -515,7 +529,7 @@ impl<'b, 'src, R: Real> Builder<'b, 'src, R> {
         scene.background = self.background.unwrap_or(Rgb::BLACK);
         scene.ambient = self.ambient.unwrap_or(Rgb::BLACK);
         scene.outside_ior = self.outside_ior.unwrap_or(R::ONE);
-        scene.settings = self.settings.unwrap_or_default();
+        scene.settings = settings;
         scene.textures = self.textures.into_slice();
         scene.triangle_uvs = self.triangle_uvs.into_slice();
         Ok(ParsedScene {
@@ -582,8 +596,37 @@ fn settings<'s, R: Real>(n: RenderNode<'s>) -> Checked<'s, RenderSettings<R>> {
             non_negative::<R>(t, "min_contribution")
         })?,
         fresnel: n.fresnel.map_or(d.fresnel, |t| t.v),
-        antialias: d.antialias,
+        antialias: antialias::<R>(&n)?,
     })
+}
+
+/// The number of samples adaptive antialiasing subdivides into when `samples` is not given: 4 x 4
+/// squares per pixel at the finest.
+pub(crate) const DEFAULT_ADAPTIVE_SAMPLES: u32 = 16;
+
+/// `samples`, `antialias` and `contrast` of `render { ... }`.
+fn antialias<'s, R: Real>(n: &RenderNode<'s>) -> Checked<'s, Antialias<R>> {
+    let kind = n.antialias.map_or(AntialiasKind::Stratified, |t| t.v);
+    let samples = |default: u32| match n.samples {
+        Some(t) => (t.span, u32::try_from(t.v).unwrap_or(u32::MAX)),
+        None => (n.keyword, default),
+    };
+    match kind {
+        AntialiasKind::Stratified => {
+            if let Some(c) = n.contrast {
+                return Err(Fail::new(c.span, ErrorKind::ContrastNeedsAdaptive));
+            }
+            let (at, count) = samples(1);
+            Antialias::stratified(count).map_err(|e| Fail::new(at, ErrorKind::Samples(e)))
+        }
+        AntialiasKind::Adaptive => {
+            let contrast = n.contrast.map_or(Ok(R::from_f64(DEFAULT_CONTRAST)), |t| {
+                non_negative::<R>(t, "contrast")
+            })?;
+            let (at, count) = samples(DEFAULT_ADAPTIVE_SAMPLES);
+            Antialias::adaptive(count, contrast).map_err(|e| Fail::new(at, ErrorKind::Samples(e)))
+        }
+    }
 }
 
 /// A lobe's colour: required, but 1 (the texture's colour as is) when a texture gives it.

@@ -3,6 +3,8 @@
 
 use core::fmt;
 
+use snell_core::AntialiasError;
+
 /// What went wrong. Syntax errors are [`ErrorKind::Expected`]; the rest are found while validating a
 /// statement into the scene and point at the offending token.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -108,6 +110,10 @@ pub enum ErrorKind {
     SelectOfSelect,
     /// More than [`snell_core::MAX_BINDINGS`] textures on one material.
     TooManyTextures,
+    /// A number of samples per pixel that the antialiasing mode does not take.
+    Samples(snell_core::AntialiasError),
+    /// `contrast` without `antialias adaptive`.
+    ContrastNeedsAdaptive,
     /// The image has more sample positions across (pixels times samples per side) than the numeric type
     /// places exactly.
     GridTooFine {
@@ -296,6 +302,32 @@ impl fmt::Display for Message<'_> {
                 f,
                 "too many textures on one material (at most {})",
                 snell_core::MAX_BINDINGS
+            ),
+            ErrorKind::Samples(e) => match e {
+                AntialiasError::NoSamples => {
+                    write!(f, "expected at least 1 sample per pixel, found {found}")
+                }
+                AntialiasError::TooManySamples(_) => write!(
+                    f,
+                    "expected at most {} samples per pixel, found {found}",
+                    snell_core::MAX_SAMPLES
+                ),
+                AntialiasError::NotSquare(_) => write!(
+                    f,
+                    "expected a square number of samples for stratified antialiasing (1, 4, 9, 16, \
+                     ..., 256), found {found}"
+                ),
+                AntialiasError::NotPowerOfFour(_) => write!(
+                    f,
+                    "expected 1, 4, 16, 64 or 256 samples for adaptive antialiasing (squares per \
+                     pixel at the finest subdivision), found {found}"
+                ),
+                AntialiasError::BadContrast => {
+                    write!(f, "expected a finite, non-negative contrast, found {found}")
+                }
+            },
+            ErrorKind::ContrastNeedsAdaptive => f.write_str(
+                "`contrast` applies to adaptive antialiasing only (add `antialias adaptive`)",
             ),
             ErrorKind::GridTooFine { ty, max_positions } => write!(
                 f,

@@ -51,6 +51,16 @@ pub(crate) struct RenderNode<'s> {
     pub max_depth: Option<Int<'s>>,
     pub min_contribution: Option<Num<'s>>,
     pub fresnel: Option<Tok<'s, FresnelModel>>,
+    pub samples: Option<Int<'s>>,
+    pub antialias: Option<Tok<'s, AntialiasKind>>,
+    pub contrast: Option<Num<'s>>,
+}
+
+/// The value of `antialias` in `render { ... }`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum AntialiasKind {
+    Stratified,
+    Adaptive,
 }
 
 /// `light { ... }`.
@@ -294,6 +304,18 @@ pub(crate) fn name(i: &str) -> PResult<'_, &str> {
     context("a material name", ident).parse(i)
 }
 
+/// `stratified` or `adaptive`.
+fn antialias(i: &str) -> PResult<'_, AntialiasKind> {
+    context(
+        "`stratified` or `adaptive`",
+        alt((
+            keyword("stratified").map(|_| AntialiasKind::Stratified),
+            keyword("adaptive").map(|_| AntialiasKind::Adaptive),
+        )),
+    )
+    .parse(i)
+}
+
 /// `exact` or `schlick`.
 fn fresnel(i: &str) -> PResult<'_, FresnelModel> {
     context(
@@ -440,18 +462,22 @@ fn camera_item<'s>(n: &mut CameraNode<'s>, key: &'s str, i: &'s str) -> Option<P
     })
 }
 
-/// `render { max_depth N min_contribution X fresnel exact|schlick }` (after the keyword).
+/// `render { max_depth N min_contribution X fresnel exact|schlick samples N
+/// antialias stratified|adaptive contrast X }` (after the keyword).
 fn render<'s>(keyword: &'s str, i: &'s str) -> PResult<'s, Statement<'s>> {
     let mut n = RenderNode {
         keyword,
         max_depth: None,
         min_contribution: None,
         fresnel: None,
+        samples: None,
+        antialias: None,
+        contrast: None,
     };
     let (i, ()) = block(
         i,
         &mut n,
-        "a key of render (max_depth, min_contribution, fresnel) or `}`",
+        "a key of render (max_depth, min_contribution, fresnel, samples, antialias, contrast) or `}`",
         render_item,
     )?;
     Ok((i, Statement::Render(n)))
@@ -463,6 +489,9 @@ fn render_item<'s>(n: &mut RenderNode<'s>, key: &'s str, i: &'s str) -> Option<P
         "max_depth" => set(&mut n.max_depth, key, i, integer),
         "min_contribution" => set(&mut n.min_contribution, key, i, number),
         "fresnel" => set(&mut n.fresnel, key, i, fresnel),
+        "samples" => set(&mut n.samples, key, i, integer),
+        "antialias" => set(&mut n.antialias, key, i, antialias),
+        "contrast" => set(&mut n.contrast, key, i, number),
         _ => return None,
     })
 }
@@ -696,6 +725,15 @@ mod tests {
         };
         assert_eq!(r.fresnel, Some(tok("schlick", FresnelModel::Schlick)));
         assert_eq!(r.max_depth, Some(tok("3", 3)));
+        let (rest, s) =
+            statement("render { samples 16 antialias adaptive contrast 0.01 }\n").unwrap();
+        assert_eq!(rest, "\n");
+        let Statement::Render(r) = s else {
+            panic!("{s:?}")
+        };
+        assert_eq!(r.samples, Some(tok("16", 16)));
+        assert_eq!(r.antialias, Some(tok("adaptive", AntialiasKind::Adaptive)));
+        assert_eq!(r.contrast, Some(tok("0.01", 0.01)));
         let (rest, s) = statement("light { position 0 1 2 intensity 0.5 }\n").unwrap();
         assert_eq!(rest, "\n");
         let Statement::Light(l) = s else {

@@ -468,3 +468,73 @@ fn crlf_line_ends() {
         "t.snl:2:7: error: expected an integer from 1 to 65535, found `0`\nimage 0 1\n      ^\n"
     );
 }
+
+#[test]
+fn antialiasing() {
+    assert_eq!(
+        line3("render { samples 0 }"),
+        "t.snl:3:18: error: expected at least 1 sample per pixel, found `0`"
+    );
+    assert_eq!(
+        line3("render { samples 1000 }"),
+        "t.snl:3:18: error: expected at most 256 samples per pixel, found `1000`"
+    );
+    assert_eq!(
+        line3("render { samples 99999999999999999999999 }"),
+        "t.snl:3:18: error: expected at most 256 samples per pixel, found \
+         `99999999999999999999999`"
+    );
+    assert_eq!(
+        line3("render { samples 8 }"),
+        "t.snl:3:18: error: expected a square number of samples for stratified antialiasing \
+         (1, 4, 9, 16, ..., 256), found `8`"
+    );
+    assert_eq!(
+        line3("render { antialias adaptive samples 9 }"),
+        "t.snl:3:37: error: expected 1, 4, 16, 64 or 256 samples for adaptive antialiasing \
+         (squares per pixel at the finest subdivision), found `9`"
+    );
+    assert_eq!(
+        line3("render { samples 4 contrast 0.01 }"),
+        "t.snl:3:29: error: `contrast` applies to adaptive antialiasing only (add `antialias \
+         adaptive`)"
+    );
+    assert_eq!(
+        line3("render { antialias adaptive contrast -1 }"),
+        "t.snl:3:38: error: expected a non-negative contrast, found `-1`"
+    );
+    assert_eq!(
+        line3("render { antialias jittered }"),
+        "t.snl:3:20: error: expected `stratified` or `adaptive`, found `jittered`"
+    );
+    assert_eq!(
+        line3("render { samples 4 samples 4 }"),
+        "t.snl:3:20: error: duplicate key `samples`"
+    );
+}
+
+#[test]
+fn sample_grids_too_fine_for_fixed_point() {
+    use snell_core::Fixed;
+    let fixed = |src: &str| match common::parse::<Fixed>(src) {
+        Ok(s) => panic!("expected an error, parsed {s:?}"),
+        Err(e) => format!("{}", e.report("t.snl", src))
+            .lines()
+            .next()
+            .unwrap()
+            .to_string(),
+    };
+    // 1024 pixels of 16 x 16 samples: 16384 positions across, one more than Q16.16 places exactly.
+    assert_eq!(
+        fixed("snell 1\nimage 1024 8\nrender { samples 256 }\n"),
+        "t.snl:3:18: error: too many sample positions across the image for fixed: pixels times \
+         samples per side must be at most 16383"
+    );
+    assert_eq!(
+        fixed("snell 1\nimage 20000 8\n"),
+        "t.snl:2:1: error: too many sample positions across the image for fixed: pixels times \
+         samples per side must be at most 16383"
+    );
+    assert!(common::parse::<Fixed>("snell 1\nimage 1023 8\nrender { samples 256 }\n").is_ok());
+    assert!(common::parse::<f32>("snell 1\nimage 20000 8\nrender { samples 256 }\n").is_ok());
+}

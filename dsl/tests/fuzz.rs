@@ -163,6 +163,11 @@ const WORDS: &[&str] = &[
     "fresnel",
     "exact",
     "schlick",
+    "samples",
+    "antialias",
+    "stratified",
+    "adaptive",
+    "contrast",
     "water",
     "m",
     "0",
@@ -235,6 +240,8 @@ fn shaped() -> impl Strategy<Value = String> {
         n().prop_map(|c| format!("ambient {c}")),
         n().prop_map(|c| format!("outside_ior {c}")),
         (n(), n()).prop_map(|(d, m)| format!("render {{ max_depth {d} min_contribution {m} }}")),
+        (n(), n())
+            .prop_map(|(s, c)| format!("render {{ antialias adaptive samples {s} contrast {c} }}")),
         (v(), v()).prop_map(|(p, i)| format!("light {{ position {p} intensity {i} }}")),
         (v(), n(), n()).prop_map(|(c, kd, ka)| format!(
             "material m {{ lambert {{ color {c} kd {kd} ka {ka} }} }}"

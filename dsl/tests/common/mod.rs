@@ -53,6 +53,9 @@ pub fn parse_with<R: Real>(
     renderer
         .camera_rays(p.width, p.height)
         .unwrap_or_else(|e| panic!("parsed scene has no camera rays: {e}\n{src}"));
+    renderer
+        .sampler(p.width, p.height)
+        .unwrap_or_else(|e| panic!("parsed scene has no sample grid: {e}\n{src}"));
     Ok(Summary {
         width: p.width,
         height: p.height,
