@@ -3,7 +3,7 @@
 use embedded_graphics_core::draw_target::DrawTarget;
 use embedded_graphics_core::geometry::{Point, Size};
 use embedded_graphics_core::primitives::Rectangle;
-use snell_core::{CameraRays, NoObserver, Real, Renderer, Rgb, SceneError, Stats};
+use snell_core::{Real, Renderer, Rgb, Sampler, SceneError, SpanState, Stats};
 
 use crate::color::{DisplayColor, LinearRgb16};
 
@@ -110,10 +110,20 @@ impl<E: core::fmt::Debug + core::fmt::Display> core::error::Error for DrawError<
 /// Each [`RenderJob::step`] traces one span (rows, progressive passes) or one tile into the lent buffer
 /// and sends it with `fill_contiguous`; nothing but the buffer holds pixels. The job keeps the
 /// statistics of what it traced.
+///
+/// Pixels are sampled as the scene's antialiasing setting says ([`snell_core::Antialias`]). Adaptive
+/// sampling keeps a row of corner samples and one pixel's grid ([`Sampler::scratch_len`]) at the start
+/// of the buffer, so the buffer must hold that much more; lend the same buffer, untouched, to every
+/// step, and the corners are shared between spans (a different buffer is noticed and its corners traced
+/// anew). [`Order::Rows`] shares every corner; tiles and progressive passes trace the corners of each
+/// span again, which costs rays but gives the same image.
 #[derive(Clone, Debug)]
 pub struct RenderJob<'r, 's, 'a, R, const RAYS: usize = 16, const MEDIA: usize = 8> {
-    renderer: &'r Renderer<'s, 'a, R, RAYS, MEDIA>,
-    rays: CameraRays<R>,
+    sampler: Sampler<'r, 's, 'a, R, RAYS, MEDIA>,
+    /// What the scratch at the start of the buffer holds.
+    state: SpanState,
+    /// The address of the scratch the state describes (0: none yet).
+    scratch_at: usize,
     width: u32,
     height: u32,
     origin: Point,
@@ -151,9 +161,7 @@ impl<'r, 's, 'a, R: Real, const RAYS: usize, const MEDIA: usize>
         order: Order,
         cursor: Cursor,
     ) -> Result<Self, JobError> {
-        let rays = renderer
-            .camera_rays(width, height)
-            .map_err(JobError::Scene)?;
+        let sampler = renderer.sampler(width, height).map_err(JobError::Scene)?;
         match order {
             Order::Tiles { width: 0, .. } | Order::Tiles { height: 0, .. } => {
                 return Err(JobError::BadOrder)
@@ -162,8 +170,9 @@ impl<'r, 's, 'a, R: Real, const RAYS: usize, const MEDIA: usize>
             _ => {}
         }
         let mut job = Self {
-            renderer,
-            rays,
+            sampler,
+            state: SpanState::new(),
+            scratch_at: 0,
             width,
             height,
             origin: Point::zero(),
@@ -318,18 +327,22 @@ impl<'r, 's, 'a, R: Real, const RAYS: usize, const MEDIA: usize>
         D: DrawTarget,
         D::Color: DisplayColor,
     {
-        let needed = (tw as usize).saturating_mul(th as usize);
+        let needed = (tw as usize)
+            .saturating_mul(th as usize)
+            .saturating_add(self.sampler.scratch_len());
         if buffer.len() < needed {
             return Err(DrawError::Buffer { needed });
         }
+        let (scratch, buffer) = self.split(buffer);
         let Cursor { x, y, .. } = self.cursor;
         let w = tw.min(self.width - x);
         let h = th.min(self.height - y);
         let n = (w * h) as usize;
         let mut stats = self.stats;
         for (j, row) in buffer[..n].chunks_mut(w as usize).enumerate() {
-            self.renderer
-                .render_span(&self.rays, x, y + j as u32, row, &mut stats);
+            self.sampler
+                .render_span(x, y + j as u32, row, scratch, &mut self.state, &mut stats)
+                .map_err(|_| DrawError::Buffer { needed })?;
         }
         let o = self.origin + Point::new(x as i32, y as i32);
         let colors = buffer[..n].iter().enumerate().map(|(i, c)| {
@@ -361,9 +374,11 @@ impl<'r, 's, 'a, R: Real, const RAYS: usize, const MEDIA: usize>
         D: DrawTarget,
         D::Color: DisplayColor,
     {
-        if buffer.is_empty() {
-            return Err(DrawError::Buffer { needed: 1 });
+        let needed = self.sampler.scratch_len() + 1;
+        if buffer.len() < needed {
+            return Err(DrawError::Buffer { needed });
         }
+        let (scratch, buffer) = self.split(buffer);
         let Cursor { pass, x, y } = self.cursor;
         let s = self.side(pass);
         let full = self.full_row(pass, y);
@@ -373,16 +388,18 @@ impl<'r, 's, 'a, R: Real, const RAYS: usize, const MEDIA: usize>
         let n = remaining.min(buffer.len());
         let mut stats = self.stats;
         let span = &mut buffer[..n];
-        if s == 1 && full {
-            self.renderer
-                .render_span(&self.rays, x, y, span, &mut stats);
+        let sampled = if s == 1 && full {
+            self.sampler
+                .render_span(x, y, span, scratch, &mut self.state, &mut stats)
         } else {
-            for (i, px) in span.iter_mut().enumerate() {
-                let ray = self.rays.ray(x + i as u32 * stride, y);
-                *px = self.renderer.trace(ray, &mut stats, &mut NoObserver);
-                stats.pixels += 1;
-            }
-        }
+            span.iter_mut().enumerate().try_for_each(|(i, px)| {
+                let one = core::slice::from_mut(px);
+                let xi = x + i as u32 * stride;
+                self.sampler
+                    .render_span(xi, y, one, scratch, &mut self.state, &mut stats)
+            })
+        };
+        sampled.map_err(|_| DrawError::Buffer { needed })?;
         let bh = s.min(self.height - y);
         let o = self.origin + Point::new(x as i32, y as i32);
         if full {
@@ -415,6 +432,18 @@ impl<'r, 's, 'a, R: Real, const RAYS: usize, const MEDIA: usize>
         self.cursor.x = x + n as u32 * stride;
         self.skip_empty_rows();
         Ok(())
+    }
+
+    /// The sampler's scratch at the start of `buffer`, and the rest for pixels. A scratch other than the
+    /// one the state describes makes the state start afresh.
+    fn split<'b>(&mut self, buffer: &'b mut [Rgb<R>]) -> (&'b mut [Rgb<R>], &'b mut [Rgb<R>]) {
+        let (scratch, rest) = buffer.split_at_mut(self.sampler.scratch_len());
+        let at = scratch.as_ptr() as usize;
+        if at != self.scratch_at {
+            self.state = SpanState::new();
+            self.scratch_at = at;
+        }
+        (scratch, rest)
     }
 
     /// Moves a row-wise or progressive cursor that has run off the right edge to the next row (or pass)

@@ -57,7 +57,7 @@ pub use framebuffer::Rgb888Framebuffer;
 pub use job::{Cursor, DrawError, JobError, Order, RenderJob, Step};
 pub use sink::DisplaySink;
 
-use snell_core::{Real, Scene};
+use snell_core::{Antialias, Real, Scene};
 
 /// The minimum contribution for a display of colour type `C`, from a scene's own (which is written for
 /// 8-bit output: its default is 1/255): scaled by `255 / C::LEVELS`. A branch that cannot change the
@@ -78,10 +78,18 @@ pub fn min_contribution_for<C: DisplayColor, R: Real>(scene_min: R) -> R {
     scene_min * R::from_f64(255.0 / C::LEVELS.max(1) as f64)
 }
 
-/// A copy of `scene` whose minimum contribution follows the colour depth of `C`
-/// ([`min_contribution_for`]); build the [`Renderer`](snell_core::Renderer) on it.
+/// A copy of `scene` whose minimum contribution, and adaptive antialiasing's contrast, follow the colour
+/// depth of `C` ([`min_contribution_for`]: both are written for 8-bit output, and a difference smaller
+/// than one step of the display need not be resolved); build the [`Renderer`](snell_core::Renderer) on
+/// it.
 pub fn for_display<'a, C: DisplayColor, R: Real>(scene: &Scene<'a, R>) -> Scene<'a, R> {
     let mut s = *scene;
     s.settings.min_contribution = min_contribution_for::<C, R>(s.settings.min_contribution);
+    if let Antialias::Adaptive { depth, contrast } = s.settings.antialias {
+        s.settings.antialias = Antialias::Adaptive {
+            depth,
+            contrast: min_contribution_for::<C, R>(contrast),
+        };
+    }
     s
 }

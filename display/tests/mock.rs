@@ -295,3 +295,107 @@ fn errors() {
         Err(DrawError::Buffer { needed: 1 })
     );
 }
+
+/// The fixture's scene for `C`, sampled with `antialias` (its contrast scaled for `C`).
+fn aa_scene<C: DisplayColor>(f: &Fixture, antialias: snell_core::Antialias<f32>) -> Scene<'_, f32> {
+    let mut s = Scene::new(&f.objects, &f.materials, &f.lights);
+    s.settings.antialias = antialias;
+    for_display::<C, f32>(&s)
+}
+
+#[test]
+fn antialiased_jobs_give_the_same_image_in_every_order() {
+    use snell_core::{Antialias, DEFAULT_CONTRAST};
+    let f = Fixture::new();
+    for antialias in [
+        Antialias::Stratified { side: 3 },
+        Antialias::Adaptive {
+            depth: 3,
+            contrast: DEFAULT_CONTRAST as f32,
+        },
+    ] {
+        let scene = aa_scene::<Rgb888>(&f, antialias);
+        let r: Renderer<f32> = Renderer::new(&scene).unwrap();
+        let (w, h) = (16, 12);
+        let scratch = r.sampler(w, h).unwrap().scratch_len();
+        let mut buf = vec![Rgb::BLACK; scratch + 16 * 12];
+        let mut by_sink = MockDisplay::<Rgb888>::new();
+        r.render(
+            w,
+            h,
+            &mut buf[..scratch + 5],
+            &mut DisplaySink::new(&mut by_sink),
+        )
+        .unwrap();
+        let mut rays = Vec::new();
+        for order in [
+            Order::Rows,
+            Order::Tiles {
+                width: 5,
+                height: 4,
+            },
+            Order::Progressive { levels: 2 },
+        ] {
+            let mut d = MockDisplay::<Rgb888>::new();
+            d.set_allow_overdraw(true);
+            let stats = RenderJob::new(&r, w, h, order)
+                .unwrap()
+                .run(&mut d, &mut buf)
+                .unwrap();
+            d.assert_eq(&by_sink);
+            assert_eq!(stats.pixels, (w * h) as u64, "{antialias:?} {order:?}");
+            rays.push(stats.primary_rays);
+        }
+        match antialias {
+            // Stateless: every order traces the same rays.
+            Antialias::Stratified { .. } => assert!(rays.iter().all(|&n| n == 9 * 16 * 12)),
+            // Rows share every corner; tiles and progressive passes trace theirs again.
+            Antialias::Adaptive { .. } => {
+                assert!(rays[0] < rays[1] && rays[0] < rays[2], "{rays:?}")
+            }
+        }
+        // Too small a buffer for the scratch and one pixel.
+        let mut small = vec![Rgb::BLACK; scratch];
+        let mut d = ChecksumDisplay::<Rgb888>::new(Size::new(w, h));
+        let e = RenderJob::new(&r, w, h, Order::Rows)
+            .unwrap()
+            .run(&mut d, &mut small);
+        if scratch > 0 {
+            assert_eq!(
+                e,
+                Err(DrawError::Buffer {
+                    needed: scratch + 1
+                })
+            );
+        }
+    }
+}
+
+#[test]
+fn adaptive_contrast_follows_the_colour_depth() {
+    use snell_core::{Antialias, DEFAULT_CONTRAST};
+    let f = Fixture::new();
+    let a = Antialias::Adaptive {
+        depth: 2,
+        contrast: DEFAULT_CONTRAST as f32,
+    };
+    let contrast = |s: Scene<'_, f32>| match s.settings.antialias {
+        Antialias::Adaptive { contrast, .. } => contrast,
+        Antialias::Stratified { .. } => panic!("not adaptive"),
+    };
+    assert_eq!(contrast(aa_scene::<Rgb888>(&f, a)), DEFAULT_CONTRAST as f32);
+    assert!((contrast(aa_scene::<Rgb565>(&f, a)) - 1.0 / 31.0).abs() < 1e-6);
+    assert!((contrast(aa_scene::<BinaryColor>(&f, a)) - 1.0 / 64.0).abs() < 1e-6);
+    // A coarser panel subdivides less.
+    let rays = |s: Scene<'_, f32>| {
+        let r: Renderer<f32> = Renderer::new(&s).unwrap();
+        let mut buf = vec![Rgb::BLACK; 64];
+        let mut d = ChecksumDisplay::<Rgb888>::new(Size::new(16, 12));
+        RenderJob::new(&r, 16, 12, Order::Rows)
+            .unwrap()
+            .run(&mut d, &mut buf)
+            .unwrap()
+            .primary_rays
+    };
+    assert!(rays(aa_scene::<Rgb565>(&f, a)) < rays(aa_scene::<Rgb888>(&f, a)));
+}
