@@ -4,10 +4,10 @@
 use std::io::{self, Write};
 use std::path::Path;
 
-use snell_core::{Real, Renderer, Rgb, SceneError, Stats};
+use snell_core::{Real, Renderer, SceneError, Stats};
 
 use crate::output::write_atomic;
-use crate::render::{render_rows, FloatImage, RenderOptions};
+use crate::render::{render_radiance, render_rows, FloatImage, RenderOptions};
 
 /// Which quantity a float image holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -33,7 +33,8 @@ impl Aov {
     }
 }
 
-/// Renders one AOV. `primitive_of` maps object indices to the file's primitive indices for [`Aov::Id`]
+/// Renders one AOV: colour sampled as the scene's antialiasing setting says ([`render_radiance`]), the
+/// others of the primary ray through each pixel centre. `primitive_of` maps object indices to the file's primitive indices for [`Aov::Id`]
 /// (empty: the same).
 ///
 /// # Errors
@@ -46,6 +47,9 @@ pub fn render_aov<R: Real, const RAYS: usize, const MEDIA: usize>(
     options: RenderOptions,
     primitive_of: &[u32],
 ) -> Result<(FloatImage, Stats), SceneError> {
+    if aov == Aov::Color {
+        return render_radiance(renderer, width, height, options);
+    }
     let rays = renderer.camera_rays(width, height)?;
     Ok(render_rows(
         width,
@@ -53,14 +57,6 @@ pub fn render_aov<R: Real, const RAYS: usize, const MEDIA: usize>(
         aov.channels(),
         options,
         |y, row, stats| {
-            if aov == Aov::Color {
-                let mut span = vec![Rgb::<R>::BLACK; width as usize];
-                renderer.render_span(&rays, 0, y, &mut span, stats);
-                for (dst, src) in row.chunks_exact_mut(3).zip(&span) {
-                    dst.copy_from_slice(&src.to_f32());
-                }
-                return;
-            }
             for x in 0..width {
                 let ray = rays.ray(x, y);
                 stats.primary_rays += 1;

@@ -351,12 +351,47 @@ pub struct BenchOptions {
     pub threads: usize,
     /// Output directory (created if missing).
     pub out: PathBuf,
-    /// The reduced sweep ([`quick_sweep`]).
+    /// The reduced sweep ([`quick_sweep`], [`crate::bench_aa::quick_sweep`]).
     pub quick: bool,
+    /// Which sweeps to run.
+    pub sweep: Sweep,
     /// Draw a progress bar on standard error.
     pub progress: bool,
     /// The command line, recorded in `bench.md`.
     pub command: String,
+}
+
+/// Which sweeps [`run`] measures.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Sweep {
+    /// Both.
+    #[default]
+    All,
+    /// Numeric types, Fresnel models, depths and cut-offs against the full-depth reference
+    /// (`bench.csv`, the Pareto charts).
+    Depth,
+    /// Stratified and adaptive sampling against the 16 x 16 reference ([`crate::bench_aa`],
+    /// `antialias.csv`).
+    Antialias,
+}
+
+impl Sweep {
+    fn depth(self) -> bool {
+        self != Sweep::Antialias
+    }
+    fn antialias(self) -> bool {
+        self != Sweep::Depth
+    }
+}
+
+/// What [`run`] measured: the depth sweep and the antialiasing sweep of every scene (each empty when
+/// not run).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BenchResults {
+    /// The depth sweep.
+    pub depth: Vec<SceneResult>,
+    /// The antialiasing sweep.
+    pub antialias: Vec<crate::bench_aa::AaResult>,
 }
 
 /// Every `.snl` file in `dir`, sorted by name.
@@ -389,11 +424,39 @@ type Renderers<'s, 'a, R> = [Renderer<'s, 'a, R, BENCH_RAYS>];
 
 /// Parses `src` as `R`, makes a renderer for each configuration (the scene's settings replaced by the
 /// configuration's; one BVH shared by all) and runs `f` on them with the image size to render.
-fn with_renderers<R: Real, T>(
+fn with_config_renderers<R: Real, T>(
     file: &str,
     src: &str,
     configs: &[Config],
     size: Option<(u32, u32)>,
+    f: impl FnOnce((u32, u32), &Renderers<'_, '_, R>) -> Result<T, CliError>,
+) -> Result<T, CliError> {
+    with_renderers(
+        file,
+        src,
+        configs.len(),
+        size,
+        |k, _| {
+            let cfg = &configs[k];
+            RenderSettings {
+                max_depth: cfg.max_depth,
+                min_contribution: R::from_f64(cfg.cutoff.value),
+                fresnel: cfg.fresnel,
+                antialias: Antialias::ONE_SAMPLE,
+            }
+        },
+        f,
+    )
+}
+
+/// Parses `src` as `R`, makes `n` renderers, the `k`-th with the settings `settings(k, scene's)` (one
+/// BVH shared by all), and runs `f` on them with the image size to render.
+pub(crate) fn with_renderers<R: Real, T>(
+    file: &str,
+    src: &str,
+    n: usize,
+    size: Option<(u32, u32)>,
+    settings: impl Fn(usize, RenderSettings<R>) -> RenderSettings<R>,
     f: impl FnOnce((u32, u32), &Renderers<'_, '_, R>) -> Result<T, CliError>,
 ) -> Result<T, CliError> {
     with_scene::<R, _>(file, src, |parsed| {
@@ -403,28 +466,22 @@ fn with_renderers<R: Real, T>(
         // As `AccelStorage::renderer` does: a BVH only above the flat-list threshold; built once for
         // every configuration (it depends on the objects alone).
         let use_bvh = objects.len() > FLAT_LIST_MAX;
-        let (n, i) = if use_bvh {
+        let (nodes_len, indices_len) = if use_bvh {
             bvh::storage_for(objects.len())
         } else {
             (0, 0)
         };
-        let mut nodes: Vec<BvhNode<R>> = vec![BvhNode::default(); n];
-        let mut indices: Vec<u32> = vec![0; i];
+        let mut nodes: Vec<BvhNode<R>> = vec![BvhNode::default(); nodes_len];
+        let mut indices: Vec<u32> = vec![0; indices_len];
         let accel: Option<Bvh<'_, R>> = if use_bvh {
             Some(Bvh::build(objects, &mut nodes, &mut indices).map_err(|e| err(&e))?)
         } else {
             None
         };
-        let scenes: Vec<_> = configs
-            .iter()
-            .map(|cfg| {
+        let scenes: Vec<_> = (0..n)
+            .map(|k| {
                 let mut scene = parsed.scene;
-                scene.settings = RenderSettings {
-                    max_depth: cfg.max_depth,
-                    min_contribution: R::from_f64(cfg.cutoff.value),
-                    fresnel: cfg.fresnel,
-                    antialias: Antialias::ONE_SAMPLE,
-                };
+                scene.settings = settings(k, scene.settings);
                 scene
             })
             .collect();
@@ -441,7 +498,7 @@ fn with_renderers<R: Real, T>(
 }
 
 /// One timed render: seconds, image, counters.
-fn time_render<R: Real>(
+pub(crate) fn time_render<R: Real>(
     file: &str,
     r: &Renderer<'_, '_, R, BENCH_RAYS>,
     (w, h): (u32, u32),
@@ -499,43 +556,51 @@ pub fn bench_scene(
             pareto: false,
         })
         .collect();
-    let (width, height) = with_renderers::<f64, _>(&file, &src, &cfg64, opts.size, |wh, r64| {
-        with_renderers::<f32, _>(&file, &src, &cfg32, opts.size, |_, r32| {
-            with_renderers::<snell_core::Fixed, _>(&file, &src, &cfg_fx, opts.size, |_, rfx| {
-                let mut reference: Option<LinearImage> = None;
-                for round in 0..opts.runs.max(1) {
-                    let jobs = rows64.iter().zip(0..r64.len()).map(|(&row, k)| (row, 0, k));
-                    let jobs =
-                        jobs.chain(rows32.iter().zip(0..r32.len()).map(|(&row, k)| (row, 1, k)));
-                    let jobs = jobs.chain(
-                        rows_fx
-                            .iter()
-                            .zip(0..rfx.len())
-                            .map(|(&row, k)| (row, 2, k)),
-                    );
-                    for (row, ty, k) in jobs {
-                        bar.set_message(format!("{} {}", name, configs[row].short()));
-                        let (secs, img, stats) = match ty {
-                            0 => time_render(&file, &r64[k], wh, opts.threads)?,
-                            1 => time_render(&file, &r32[k], wh, opts.threads)?,
-                            _ => time_render(&file, &rfx[k], wh, opts.threads)?,
-                        };
-                        bar.inc(1);
-                        let m = &mut rows[row];
-                        m.times.push(secs);
-                        if round == 0 {
-                            // Every run traces the same rays: the first one's image and counters stand
-                            // for all. The reference (row 0) comes first.
-                            let reference = reference.get_or_insert_with(|| img.clone());
-                            m.error = compare(reference, &img);
-                            m.stats = stats;
+    let (width, height) =
+        with_config_renderers::<f64, _>(&file, &src, &cfg64, opts.size, |wh, r64| {
+            with_config_renderers::<f32, _>(&file, &src, &cfg32, opts.size, |_, r32| {
+                with_config_renderers::<snell_core::Fixed, _>(
+                    &file,
+                    &src,
+                    &cfg_fx,
+                    opts.size,
+                    |_, rfx| {
+                        let mut reference: Option<LinearImage> = None;
+                        for round in 0..opts.runs.max(1) {
+                            let jobs = rows64.iter().zip(0..r64.len()).map(|(&row, k)| (row, 0, k));
+                            let jobs = jobs.chain(
+                                rows32.iter().zip(0..r32.len()).map(|(&row, k)| (row, 1, k)),
+                            );
+                            let jobs = jobs.chain(
+                                rows_fx
+                                    .iter()
+                                    .zip(0..rfx.len())
+                                    .map(|(&row, k)| (row, 2, k)),
+                            );
+                            for (row, ty, k) in jobs {
+                                bar.set_message(format!("{} {}", name, configs[row].short()));
+                                let (secs, img, stats) = match ty {
+                                    0 => time_render(&file, &r64[k], wh, opts.threads)?,
+                                    1 => time_render(&file, &r32[k], wh, opts.threads)?,
+                                    _ => time_render(&file, &rfx[k], wh, opts.threads)?,
+                                };
+                                bar.inc(1);
+                                let m = &mut rows[row];
+                                m.times.push(secs);
+                                if round == 0 {
+                                    // Every run traces the same rays: the first one's image and counters stand
+                                    // for all. The reference (row 0) comes first.
+                                    let reference = reference.get_or_insert_with(|| img.clone());
+                                    m.error = compare(reference, &img);
+                                    m.stats = stats;
+                                }
+                            }
                         }
-                    }
-                }
-                Ok(wh)
+                        Ok(wh)
+                    },
+                )
             })
-        })
-    })?;
+        })?;
     let points: Vec<(f64, f64)> = rows
         .iter()
         .map(|m| (m.median(), m.error.rmse_srgb8))
@@ -562,17 +627,27 @@ fn renders_per_scene(opts: &BenchOptions) -> u64 {
     (configs as u64 + 1) * opts.runs.max(1) as u64
 }
 
-/// Benchmarks every scene and writes `bench.csv`, `bench.md` and `pareto-SCENE.png` into `opts.out`.
+/// Benchmarks every scene and writes `bench.csv`, `pareto-SCENE.png` (depth sweep), `antialias.csv`
+/// (antialiasing sweep) and `bench.md` (both) into `opts.out`.
 ///
 /// # Errors
 /// The first scene that fails, or a file that cannot be written.
-pub fn run(scenes: &[PathBuf], opts: &BenchOptions) -> Result<Vec<SceneResult>, CliError> {
+pub fn run(scenes: &[PathBuf], opts: &BenchOptions) -> Result<BenchResults, CliError> {
     let out_err = |p: &Path, e: &dyn std::fmt::Display| {
         CliError::new(format!("{}: error: cannot write: {e}", p.display()))
     };
     std::fs::create_dir_all(&opts.out).map_err(|e| out_err(&opts.out, &e))?;
+    let per_scene = if opts.sweep.depth() {
+        renders_per_scene(opts)
+    } else {
+        0
+    } + if opts.sweep.antialias() {
+        crate::bench_aa::renders_per_scene(opts)
+    } else {
+        0
+    };
     let bar = if opts.progress {
-        let bar = ProgressBar::new(renders_per_scene(opts) * scenes.len() as u64);
+        let bar = ProgressBar::new(per_scene * scenes.len() as u64);
         bar.set_style(
             ProgressStyle::with_template(
                 "{spinner} bench [{bar:30}] {pos}/{len} renders, {elapsed} ({eta} left) {msg}",
@@ -584,28 +659,53 @@ pub fn run(scenes: &[PathBuf], opts: &BenchOptions) -> Result<Vec<SceneResult>, 
     } else {
         ProgressBar::hidden()
     };
-    let mut results: Vec<SceneResult> = Vec::with_capacity(scenes.len());
-    for path in scenes {
-        let mut r = bench_scene(path, opts, &bar)?;
-        // Two scenes of the same name (from different folders) get distinct chart files.
-        let base = r.name.clone();
+    // Two scenes of the same name (from different folders) get distinct names and chart files.
+    let unique = |taken: &dyn Fn(&str) -> bool, base: &str| {
+        let mut name = base.to_string();
         let mut k = 2;
-        while results.iter().any(|o| o.name == r.name) {
-            r.name = format!("{base}-{k}");
+        while taken(&name) {
+            name = format!("{base}-{k}");
             k += 1;
         }
-        results.push(r);
+        name
+    };
+    let mut results = BenchResults {
+        depth: Vec::new(),
+        antialias: Vec::new(),
+    };
+    for path in scenes {
+        if opts.sweep.depth() {
+            let mut r = bench_scene(path, opts, &bar)?;
+            r.name = unique(&|n| results.depth.iter().any(|o| o.name == n), &r.name);
+            results.depth.push(r);
+        }
+        if opts.sweep.antialias() {
+            let mut r = crate::bench_aa::bench_scene(path, opts, &bar)?;
+            r.name = unique(&|n| results.antialias.iter().any(|o| o.name == n), &r.name);
+            results.antialias.push(r);
+        }
     }
     bar.finish_and_clear();
-    let csv_path = opts.out.join("bench.csv");
-    let csv = to_csv(&results, opts);
-    write_atomic(&csv_path, |f| f.write_all(csv.as_bytes())).map_err(|e| out_err(&csv_path, &e))?;
-    for r in &results {
-        let p = opts.out.join(format!("pareto-{}.png", r.name));
-        plot_pareto(r, opts, &p)?;
+    let mut md = to_markdown(&results.depth, opts);
+    if opts.sweep.depth() {
+        let csv_path = opts.out.join("bench.csv");
+        let csv = to_csv(&results.depth, opts);
+        write_atomic(&csv_path, |f| f.write_all(csv.as_bytes()))
+            .map_err(|e| out_err(&csv_path, &e))?;
+        for r in &results.depth {
+            let p = opts.out.join(format!("pareto-{}.png", r.name));
+            plot_pareto(r, opts, &p)?;
+        }
+    }
+    if opts.sweep.antialias() {
+        let csv_path = opts.out.join("antialias.csv");
+        let csv = crate::bench_aa::to_csv(&results.antialias, opts);
+        write_atomic(&csv_path, |f| f.write_all(csv.as_bytes()))
+            .map_err(|e| out_err(&csv_path, &e))?;
+        md.push('\n');
+        md.push_str(&crate::bench_aa::to_markdown(&results.antialias, opts));
     }
     let md_path = opts.out.join("bench.md");
-    let md = to_markdown(&results, opts);
     write_atomic(&md_path, |f| f.write_all(md.as_bytes())).map_err(|e| out_err(&md_path, &e))?;
     Ok(results)
 }
@@ -638,7 +738,7 @@ pub const CSV_COLUMNS: [&str; 24] = [
     "pareto",
 ];
 
-fn csv_field(s: &str) -> String {
+pub(crate) fn csv_field(s: &str) -> String {
     if s.contains([',', '"', '\n']) {
         format!("\"{}\"", s.replace('"', "\"\""))
     } else {
@@ -698,7 +798,7 @@ pub fn to_csv(results: &[SceneResult], opts: &BenchOptions) -> String {
     s
 }
 
-fn fmt_ms(secs: f64) -> String {
+pub(crate) fn fmt_ms(secs: f64) -> String {
     let ms = secs * 1e3;
     if ms >= 100.0 {
         format!("{ms:.0}")
@@ -767,6 +867,9 @@ pub fn to_markdown(results: &[SceneResult], opts: &BenchOptions) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "Command: `{}`  ", opts.command);
     let _ = writeln!(s, "Machine: {}  ", machine());
+    if results.is_empty() {
+        return s;
+    }
     let _ = writeln!(
         s,
         "Time: median of {} render{}, {} thread{}, the scene parsed once. Error: against f64, exact \
@@ -1165,10 +1268,10 @@ pub fn plot_pareto(r: &SceneResult, opts: &BenchOptions, path: &Path) -> Result<
     })
 }
 
-/// What [`run`] wrote, one line per file, for the command's standard output.
-pub fn summary(results: &[SceneResult], opts: &BenchOptions) -> String {
+/// What [`run`] measured and wrote, one line per scene and file, for the command's standard output.
+pub fn summary(results: &BenchResults, opts: &BenchOptions) -> String {
     let mut s = String::new();
-    for r in results {
+    for r in &results.depth {
         let _ = writeln!(
             s,
             "{}: {}x{}, {} configurations, reference {} ms, {} on the Pareto front",
@@ -1180,9 +1283,39 @@ pub fn summary(results: &[SceneResult], opts: &BenchOptions) -> String {
             r.rows.iter().filter(|m| m.pareto).count()
         );
     }
-    let _ = writeln!(s, "wrote {}", opts.out.join("bench.csv").display());
+    for r in &results.antialias {
+        let adaptive: Vec<String> = r
+            .rows
+            .iter()
+            .filter(|m| matches!(m.antialias, Antialias::Adaptive { .. }))
+            .map(|m| {
+                format!(
+                    "{} {:.2} rays/px RMSE {:.3} saving {}",
+                    crate::bench_aa::short(&m.antialias),
+                    m.rays_per_pixel(),
+                    m.error.rmse_srgb8,
+                    m.saving.map_or_else(|| "-".to_string(), |v| v.label())
+                )
+            })
+            .collect();
+        let _ = writeln!(
+            s,
+            "{}: {}x{}, antialiasing, {} configurations; {}",
+            r.name,
+            r.width,
+            r.height,
+            r.rows.len(),
+            adaptive.join("; ")
+        );
+    }
+    if opts.sweep.depth() {
+        let _ = writeln!(s, "wrote {}", opts.out.join("bench.csv").display());
+    }
+    if opts.sweep.antialias() {
+        let _ = writeln!(s, "wrote {}", opts.out.join("antialias.csv").display());
+    }
     let _ = writeln!(s, "wrote {}", opts.out.join("bench.md").display());
-    for r in results {
+    for r in &results.depth {
         let _ = writeln!(
             s,
             "wrote {}",

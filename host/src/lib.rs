@@ -7,6 +7,7 @@
 
 pub mod aov;
 pub mod bench;
+pub mod bench_aa;
 pub mod load;
 pub mod output;
 pub mod render;
@@ -18,5 +19,7 @@ pub use load::{
     load_images, read_scene_file, with_scene, AccelStorage, CliError, LoadedScene, SceneFormat,
 };
 pub use output::{save_png, srgb_decode, srgb_encode, to_srgb8, write_atomic, LinearImage};
-pub use render::{render_image, render_rows, FloatImage, RenderOptions};
+pub use render::{
+    render_bands, render_image, render_radiance, render_rows, FloatImage, RenderOptions, BAND_ROWS,
+};
 pub use texels::{rgb565, Texels};

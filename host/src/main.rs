@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
-use snell_core::{Features, Real, Shape, Stats};
+use snell_core::{Antialias, Features, Real, Scene, Shape, Stats};
 use snell_host::{
     read_scene_file, render_aov, render_image, save_exr, save_pfm, save_png, with_scene,
     AccelStorage, Aov, CliError, LoadedScene, RenderOptions,
@@ -40,6 +40,16 @@ enum Command {
         /// Worker threads (default: all cores).
         #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
         threads: Option<u32>,
+        /// Samples per pixel (default: the scene's `render { samples N }`, else 1): stratified, a square
+        /// number (1, 4, 9, ..., 256); adaptive, the squares of the finest subdivision (1, 4, 16, 64,
+        /// 256).
+        #[arg(long, value_name = "N")]
+        spp: Option<u32>,
+        /// Antialiasing mode (default: the scene's, else stratified): stratified (a regular grid of
+        /// rays in each pixel) or adaptive (pixel corners first, subdivided where they differ by more
+        /// than the output's precision).
+        #[arg(long, value_enum)]
+        antialias: Option<AntialiasArg>,
         /// Print render statistics to standard error.
         #[arg(long)]
         stats: bool,
@@ -60,7 +70,8 @@ enum Command {
         scene: PathBuf,
     },
     /// Time against error: every numeric type, Fresnel model, depth 1 to 8 and cut-off, against f64 at
-    /// full depth; writes bench.csv, bench.md and pareto-SCENE.png.
+    /// full depth (bench.csv, pareto-SCENE.png); stratified and adaptive antialiasing against 16 x 16
+    /// stratified (antialias.csv); both in bench.md.
     Bench {
         /// Scene files (.snl; default: every scene in examples/scenes).
         scenes: Vec<PathBuf>,
@@ -76,9 +87,14 @@ enum Command {
         /// Output directory.
         #[arg(long, default_value = "bench-out")]
         out: PathBuf,
-        /// A reduced sweep (depths 1 and 2, cut-offs 0 and 1/64), for tests.
+        /// A reduced sweep (depths 1 and 2, cut-offs 0 and 1/64; stratified 1, 4, 16 and adaptive 4,
+        /// 16 samples), for tests.
         #[arg(long)]
         quick: bool,
+        /// Which sweeps: all, depth (numeric types, Fresnel, depths, cut-offs) or antialias
+        /// (stratified and adaptive sampling against 16 x 16 stratified).
+        #[arg(long, value_enum, default_value_t = SweepArg::All)]
+        sweep: SweepArg,
     },
     /// Convert an image (PNG) to raw texels for firmware: rows from the top, no header; prints the size
     /// and the `snell_core::Image::new` call that borrows them (`include_bytes!`).
@@ -121,6 +137,74 @@ impl From<AovArg> for Aov {
             AovArg::Normal => Aov::Normal,
             AovArg::Id => Aov::Id,
         }
+    }
+}
+
+/// The sweeps of `snell bench --sweep`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum SweepArg {
+    /// Both sweeps.
+    All,
+    /// Numeric types, Fresnel models, depths and cut-offs.
+    Depth,
+    /// Stratified and adaptive antialiasing.
+    Antialias,
+}
+
+/// The antialiasing modes of `--antialias`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum AntialiasArg {
+    /// A regular grid of rays in each pixel, averaged.
+    Stratified,
+    /// Whitted's adaptive subdivision from the pixel corners.
+    Adaptive,
+}
+
+/// The antialiasing setting of a render: the scene's, changed by `--spp` and `--antialias`.
+fn antialias_for<R: Real>(
+    scene: Antialias<R>,
+    spp: Option<u32>,
+    mode: Option<AntialiasArg>,
+) -> Result<Antialias<R>, CliError> {
+    let scene_mode = match scene {
+        Antialias::Stratified { .. } => AntialiasArg::Stratified,
+        Antialias::Adaptive { .. } => AntialiasArg::Adaptive,
+    };
+    let mode = mode.unwrap_or(scene_mode);
+    let samples = match spp {
+        Some(n) => n,
+        None if mode == scene_mode => return Ok(scene),
+        None if mode == AntialiasArg::Adaptive => DEFAULT_ADAPTIVE_SAMPLES,
+        None => 1,
+    };
+    let contrast = match scene {
+        Antialias::Adaptive { contrast, .. } => contrast,
+        Antialias::Stratified { .. } => R::from_f64(snell_core::DEFAULT_CONTRAST),
+    };
+    match mode {
+        AntialiasArg::Stratified => Antialias::stratified(samples),
+        AntialiasArg::Adaptive => Antialias::adaptive(samples, contrast),
+    }
+    .map_err(|e| CliError::new(format!("error: --spp {samples}: {e}")))
+}
+
+/// Samples per pixel when `--antialias adaptive` is given without `--spp` (as the scene language's
+/// default).
+const DEFAULT_ADAPTIVE_SAMPLES: u32 = 16;
+
+/// `stratified 16 (4x4)`, for statistics.
+fn describe_antialias<R: Real>(a: Antialias<R>) -> String {
+    match a {
+        Antialias::Stratified { side: 1 } => "1 sample (the pixel centre)".to_string(),
+        Antialias::Stratified { side } => {
+            format!("stratified {} ({side}x{side})", side as u32 * side as u32)
+        }
+        Antialias::Adaptive { depth, contrast } => format!(
+            "adaptive, at most {} squares ({} levels), contrast {:.6}",
+            a.samples(),
+            depth,
+            contrast.to_f64()
+        ),
     }
 }
 
@@ -182,6 +266,8 @@ fn run(cli: Cli) -> Result<(), CliError> {
             size,
             numeric,
             threads,
+            spp,
+            antialias,
             stats,
             display,
         } => {
@@ -208,6 +294,8 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 opts,
                 stats,
                 display,
+                spp,
+                antialias,
             };
             match numeric {
                 Numeric::F32 => render_cmd::<f32>(&job),
@@ -242,6 +330,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             threads,
             out,
             quick,
+            sweep,
         } => {
             let scenes = if scenes.is_empty() {
                 snell_host::bench::scenes_in(Path::new("examples/scenes"))?
@@ -254,6 +343,11 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 threads: threads as usize,
                 out,
                 quick,
+                sweep: match sweep {
+                    SweepArg::All => snell_host::bench::Sweep::All,
+                    SweepArg::Depth => snell_host::bench::Sweep::Depth,
+                    SweepArg::Antialias => snell_host::bench::Sweep::Antialias,
+                },
                 progress: std::io::stderr().is_terminal(),
                 command: std::iter::once("snell".to_string())
                     .chain(std::env::args().skip(1))
@@ -350,6 +444,17 @@ struct Job<'a> {
     opts: RenderOptions,
     stats: bool,
     display: Option<DisplayArg>,
+    spp: Option<u32>,
+    antialias: Option<AntialiasArg>,
+}
+
+impl Job<'_> {
+    /// The scene with the antialiasing setting of the command line.
+    fn scene<'a, R: Real>(&self, scene: &Scene<'a, R>) -> Result<Scene<'a, R>, CliError> {
+        let mut s = *scene;
+        s.settings.antialias = antialias_for(s.settings.antialias, self.spp, self.antialias)?;
+        Ok(s)
+    }
 }
 
 fn render_cmd<R: Real>(job: &Job<'_>) -> Result<(), CliError> {
@@ -363,8 +468,9 @@ fn render_cmd<R: Real>(job: &Job<'_>) -> Result<(), CliError> {
     }
     let file = job.file;
     with_scene::<R, _>(file, job.src, |parsed| {
+        let scene = job.scene(&parsed.scene)?;
         let mut accel = AccelStorage::new();
-        let r = accel.renderer(file, &parsed.scene)?;
+        let r = accel.renderer(file, &scene)?;
         let (w, h) = job.size.unwrap_or((parsed.width, parsed.height));
         let start = std::time::Instant::now();
         let scene_err = |e: snell_core::SceneError| CliError::new(format!("{file}: error: {e}"));
@@ -392,7 +498,15 @@ fn render_cmd<R: Real>(job: &Job<'_>) -> Result<(), CliError> {
             }
         };
         if job.stats {
-            eprint!("{}", format_stats(&stats, R::NAME, w, h, start.elapsed()));
+            let aa = if job.aov == Aov::Color {
+                describe_antialias(scene.settings.antialias)
+            } else {
+                describe_antialias(Antialias::<R>::ONE_SAMPLE)
+            };
+            eprint!(
+                "{}",
+                format_stats(&stats, R::NAME, w, h, &aa, start.elapsed())
+            );
         }
         Ok(())
     })
@@ -415,7 +529,7 @@ where
 {
     let file = job.file;
     with_scene::<R, _>(file, job.src, |parsed| {
-        let scene = snell_display::for_display::<C, R>(&parsed.scene);
+        let scene = snell_display::for_display::<C, R>(&job.scene(&parsed.scene)?);
         let mut accel = AccelStorage::new();
         let r = accel.renderer(file, &scene)?;
         let (w, h) = job.size.unwrap_or((parsed.width, parsed.height));
@@ -423,8 +537,10 @@ where
         let mut bytes = vec![0u8; w as usize * h as usize * 3];
         let mut panel = snell_display::Rgb888Framebuffer::<C>::new(w, h, &mut bytes)
             .ok_or_else(|| CliError::new(format!("{file}: error: image too large")))?;
-        let mut line = vec![snell_core::Rgb::BLACK; w as usize];
         let err = |e: &dyn std::fmt::Display| CliError::new(format!("{file}: error: {e}"));
+        // One row, after the sampler's scratch (adaptive sampling's row of corners).
+        let scratch = r.sampler(w, h).map_err(|e| err(&e))?.scratch_len();
+        let mut line = vec![snell_core::Rgb::BLACK; scratch + w as usize];
         let stats = snell_display::RenderJob::new(&r, w, h, snell_display::Order::Rows)
             .map_err(|e| err(&e))?
             .run(&mut panel, &mut line)
@@ -437,13 +553,24 @@ where
             ))
         })?;
         if job.stats {
-            eprint!("{}", format_stats(&stats, R::NAME, w, h, start.elapsed()));
+            let aa = describe_antialias(scene.settings.antialias);
+            eprint!(
+                "{}",
+                format_stats(&stats, R::NAME, w, h, &aa, start.elapsed())
+            );
         }
         Ok(())
     })
 }
 
-fn format_stats(s: &Stats, numeric: &str, w: u32, h: u32, elapsed: std::time::Duration) -> String {
+fn format_stats(
+    s: &Stats,
+    numeric: &str,
+    w: u32,
+    h: u32,
+    antialias: &str,
+    elapsed: std::time::Duration,
+) -> String {
     let secs = elapsed.as_secs_f64();
     let rays = s.total_rays();
     let rate = if secs > 0.0 {
@@ -451,8 +578,10 @@ fn format_stats(s: &Stats, numeric: &str, w: u32, h: u32, elapsed: std::time::Du
     } else {
         0.0
     };
+    let per_pixel = |n: u64| n as f64 / s.pixels.max(1) as f64;
     format!(
         "render: {w}x{h} {numeric}, {:.3} s, {rays} rays ({rate:.2} M rays/s)\n\
+         sampling: {antialias}; rays per pixel {:.3} (primary {:.3})\n\
          rays: primary {}, reflection {}, refraction {}, shadow {}\n\
          pruned: by depth {}, by contribution {}\n\
          media: false interfaces {}, total internal reflections {}, unmatched exits {}\n\
@@ -460,6 +589,8 @@ fn format_stats(s: &Stats, numeric: &str, w: u32, h: u32, elapsed: std::time::Du
          overflows: ray stack {}, IOR stack {}, crossing limit {}, ray limit {}, non-finite samples {}, \
          saturations {}\n",
         secs,
+        per_pixel(rays),
+        per_pixel(s.primary_rays),
         s.primary_rays,
         s.reflection_rays,
         s.refraction_rays,
@@ -541,6 +672,7 @@ fn describe<R: Real>(file: &str, parsed: &LoadedScene<'_, R>, f: Features, bvh: 
         s.min_contribution.to_f64(),
         s.fresnel
     ));
+    out.push_str(&format!("sampling: {}\n", describe_antialias(s.antialias)));
     let used = [
         (f.refraction, "refraction"),
         (f.nested_media, "nested media"),

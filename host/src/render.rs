@@ -1,9 +1,9 @@
-//! Parallel rendering on the host: rows are rendered independently by rayon's workers, so the image is
-//! bit-identical at any thread count.
+//! Parallel rendering on the host: bands of rows are rendered independently by rayon's workers, so the
+//! image is bit-identical at any thread count.
 
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
-use snell_core::{Real, Renderer, Rgb, SceneError, Stats};
+use snell_core::{Real, Renderer, Rgb, SceneError, SpanState, Stats};
 
 use crate::output::LinearImage;
 
@@ -29,12 +29,34 @@ pub struct FloatImage {
     pub data: Vec<f32>,
 }
 
+/// Rows per band of [`render_image`]: adaptive antialiasing shares corner samples between the rows of a
+/// band and traces the top corners of each band again, so a band of 16 rows traces 1/16 more corner
+/// rows than one pass would. Fixed, not derived from the thread count, so that the counters too are the
+/// same at any thread count.
+pub const BAND_ROWS: u32 = 16;
+
 /// Runs `f(y, row, stats)` for every row of a `width x height` image of `channels` floats per pixel, in
 /// parallel, and adds up the statistics.
 pub fn render_rows(
     width: u32,
     height: u32,
     channels: usize,
+    options: RenderOptions,
+    f: impl Fn(u32, &mut [f32], &mut Stats) + Sync,
+) -> (FloatImage, Stats) {
+    render_bands(width, height, channels, 1, options, |y0, rows, stats| {
+        f(y0, rows, stats)
+    })
+}
+
+/// Runs `f(y0, rows, stats)` for every band of `band` rows (the last one may be shorter) of a
+/// `width x height` image of `channels` floats per pixel, `rows` holding the band's rows from `y0`, in
+/// parallel, and adds up the statistics.
+pub fn render_bands(
+    width: u32,
+    height: u32,
+    channels: usize,
+    band: u32,
     options: RenderOptions,
     f: impl Fn(u32, &mut [f32], &mut Stats) + Sync,
 ) -> (FloatImage, Stats) {
@@ -52,15 +74,16 @@ pub fn render_rows(
         bar
     });
     let row_len = width as usize * channels;
+    let band = band.max(1);
     let mut data = vec![0f32; row_len * height as usize];
     let stats = pool.install(|| {
-        data.par_chunks_mut(row_len.max(1))
+        data.par_chunks_mut((row_len * band as usize).max(1))
             .enumerate()
-            .map(|(y, row)| {
+            .map(|(b, rows)| {
                 let mut stats = Stats::default();
-                f(y as u32, row, &mut stats);
+                f(b as u32 * band, rows, &mut stats);
                 if let Some(bar) = &bar {
-                    bar.inc(1);
+                    bar.inc((rows.len() / row_len.max(1)) as u64);
                 }
                 stats
             })
@@ -83,7 +106,43 @@ pub fn render_rows(
     )
 }
 
-/// Renders a `width x height` image of linear radiance.
+/// Renders a `width x height` image of linear radiance as 3 floats per pixel, sampled as the scene's
+/// antialiasing setting says, in bands of [`BAND_ROWS`] rows.
+///
+/// # Errors
+/// [`SceneError`] when the camera cannot produce rays for this size and sampling.
+pub fn render_radiance<R: Real, const RAYS: usize, const MEDIA: usize>(
+    renderer: &Renderer<'_, '_, R, RAYS, MEDIA>,
+    width: u32,
+    height: u32,
+    options: RenderOptions,
+) -> Result<(FloatImage, Stats), SceneError> {
+    let sampler = renderer.sampler(width, height)?;
+    let row_len = width as usize * 3;
+    Ok(render_bands(
+        width,
+        height,
+        3,
+        BAND_ROWS,
+        options,
+        |y0, rows, stats| {
+            let mut scratch = vec![Rgb::<R>::BLACK; sampler.scratch_len()];
+            let mut state = SpanState::new();
+            let mut span = vec![Rgb::<R>::BLACK; width as usize];
+            for (j, row) in rows.chunks_exact_mut(row_len).enumerate() {
+                sampler
+                    .render_span(0, y0 + j as u32, &mut span, &mut scratch, &mut state, stats)
+                    .expect("a whole row of the image, with the scratch it asks for");
+                for (dst, src) in row.chunks_exact_mut(3).zip(&span) {
+                    dst.copy_from_slice(&src.to_f32());
+                }
+            }
+        },
+    ))
+}
+
+/// Renders a `width x height` image of linear radiance, sampled as the scene's antialiasing setting
+/// says ([`render_radiance`]).
 ///
 /// # Errors
 /// [`SceneError`] when the camera cannot produce rays for this size.
@@ -93,14 +152,7 @@ pub fn render_image<R: Real, const RAYS: usize, const MEDIA: usize>(
     height: u32,
     options: RenderOptions,
 ) -> Result<(LinearImage, Stats), SceneError> {
-    let rays = renderer.camera_rays(width, height)?;
-    let (img, stats) = render_rows(width, height, 3, options, |y, row, stats| {
-        let mut span = vec![Rgb::<R>::BLACK; width as usize];
-        renderer.render_span(&rays, 0, y, &mut span, stats);
-        for (dst, src) in row.chunks_exact_mut(3).zip(&span) {
-            dst.copy_from_slice(&src.to_f32());
-        }
-    });
+    let (img, stats) = render_radiance(renderer, width, height, options)?;
     let pixels = img
         .data
         .chunks_exact(3)

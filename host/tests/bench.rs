@@ -126,12 +126,78 @@ fn quick_bench_writes_csv_markdown_and_charts() {
     assert_eq!(
         names,
         [
+            "antialias.csv",
             "bench.csv",
             "bench.md",
             "pareto-absorption.png",
             "pareto-spheres.png"
         ]
     );
+    assert!(md.contains("## Antialiasing"), "{md}");
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+#[test]
+fn the_antialiasing_sweep_alone_measures_error_rays_and_savings() {
+    let out = tmp("antialias");
+    let o = Command::new(env!("CARGO_BIN_EXE_snell"))
+        .args([
+            "bench",
+            &example("spheres.snl"),
+            "--sweep",
+            "antialias",
+            "--quick",
+            "--size",
+            "40x24",
+            "--runs",
+            "1",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .expect("running snell");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{stderr}");
+    assert!(
+        stdout.contains("spheres: 40x24, antialiasing, 6 configurations; adaptive 4 "),
+        "{stdout}"
+    );
+    let csv = std::fs::read_to_string(out.join("antialias.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header, snell_host::bench_aa::CSV_COLUMNS);
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    // The reference and the quick sweep: stratified 1, 4, 16, adaptive 4, 16.
+    assert_eq!(rows.len(), 6);
+    let row = |mode: &str, samples: &str| {
+        rows.iter()
+            .find(|r| r[col("mode")] == mode && r[col("samples")] == samples)
+            .unwrap_or_else(|| panic!("no row {mode} {samples}"))
+    };
+    let num = |r: &Vec<&str>, c: &str| r[col(c)].parse::<f64>().unwrap();
+    let reference = row("stratified", "256");
+    assert_eq!(reference[col("reference")], "true");
+    assert_eq!(num(reference, "rmse_srgb8"), 0.0);
+    assert_eq!(num(reference, "primary_per_pixel"), 256.0);
+    assert_eq!(num(row("stratified", "1"), "primary_per_pixel"), 1.0);
+    assert_eq!(num(row("stratified", "16"), "primary_per_pixel"), 16.0);
+    // More samples, less error.
+    assert!(num(row("stratified", "16"), "rmse_srgb8") < num(row("stratified", "1"), "rmse_srgb8"));
+    for samples in ["4", "16"] {
+        let a = row("adaptive", samples);
+        // Corners first: at least one ray per pixel, at most the full grid.
+        let primary = num(a, "primary_per_pixel");
+        assert!((1.0..25.0).contains(&primary), "{a:?}");
+        assert!(a[col("time_ms_median")].parse::<f64>().unwrap() > 0.0);
+        assert!(!a[col("saving")].is_empty(), "adaptive {samples}: {a:?}");
+    }
+    let md = std::fs::read_to_string(out.join("bench.md")).unwrap();
+    assert!(md.contains("## Antialiasing"), "{md}");
+    assert!(md.contains("### spheres (40x24)"), "{md}");
+    assert!(!md.contains("Pareto"), "{md}");
+    assert!(!out.join("bench.csv").exists());
     std::fs::remove_dir_all(&out).unwrap();
 }
 

@@ -452,3 +452,190 @@ fn a_bad_nff_file_is_located() {
         "{err}"
     );
 }
+
+/// Renders `scene` at 48x27 with `args` to a PNG in `dir` and returns the file's bytes and standard
+/// error.
+fn render_png(dir: &Path, name: &str, scene: &str, args: &[&str]) -> (Vec<u8>, String) {
+    let out = dir.join(name);
+    let mut all = vec![
+        "render",
+        scene,
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "48x27",
+    ];
+    all.extend_from_slice(args);
+    let o = snell(&all);
+    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    (std::fs::read(&out).unwrap(), stderr(&o))
+}
+
+#[test]
+fn spp_one_is_the_plain_render_and_more_samples_change_edges_only() {
+    let dir = tmp("spp");
+    let scene = example("spheres.snl");
+    let (plain, _) = render_png(&dir, "plain.png", &scene, &[]);
+    let (one, _) = render_png(&dir, "one.png", &scene, &["--spp", "1"]);
+    assert_eq!(plain, one, "--spp 1 is the one-ray render, byte for byte");
+    let (four, err) = render_png(&dir, "four.png", &scene, &["--spp", "4", "--stats"]);
+    assert_ne!(plain, four);
+    assert!(err.contains("sampling: stratified 4 (2x2)"), "{err}");
+    // Four camera rays per pixel, exactly.
+    assert!(err.contains("(primary 4.000)"), "{err}");
+    let (adaptive, err) = render_png(
+        &dir,
+        "adaptive.png",
+        &scene,
+        &["--antialias", "adaptive", "--spp", "16", "--stats"],
+    );
+    assert!(
+        err.contains("sampling: adaptive, at most 16 squares (2 levels)"),
+        "{err}"
+    );
+    let line = err
+        .lines()
+        .find(|l| l.starts_with("sampling:"))
+        .unwrap_or_else(|| panic!("{err}"));
+    let primary: f64 = line
+        .rsplit("(primary ")
+        .next()
+        .and_then(|s| s.trim_end_matches(')').parse().ok())
+        .unwrap_or_else(|| panic!("{line}"));
+    // Corners everywhere, more at edges: more than one ray per pixel, fewer than the 25 of the full grid.
+    assert!(primary > 1.0 && primary < 25.0, "{line}");
+    assert_ne!(adaptive, plain);
+}
+
+#[test]
+fn antialiased_images_are_identical_at_any_thread_count() {
+    let dir = tmp("spp-threads");
+    let scene = example("mirror-lights.snl");
+    for args in [["--spp", "9"], ["--antialias", "adaptive"]] {
+        let mut first: Option<Vec<u8>> = None;
+        for threads in ["1", "2", "3"] {
+            let mut a = args.to_vec();
+            a.extend(["--threads", threads]);
+            let (bytes, _) = render_png(&dir, &format!("{threads}.png"), &scene, &a);
+            match &first {
+                None => first = Some(bytes),
+                Some(f) => assert!(*f == bytes, "{args:?} at {threads} threads"),
+            }
+        }
+    }
+}
+
+#[test]
+fn bad_sample_counts_are_refused_clearly() {
+    let dir = tmp("spp-bad");
+    let out = dir.join("a.png");
+    let scene = example("spheres.snl");
+    let run = |args: &[&str]| {
+        let mut v = vec![
+            "render",
+            &scene,
+            "-o",
+            out.to_str().unwrap(),
+            "--size",
+            "8x8",
+        ];
+        v.extend_from_slice(args);
+        let o = snell(&v);
+        assert!(!o.status.success(), "{args:?}");
+        assert!(!out.exists(), "{args:?} left an image");
+        stderr(&o)
+    };
+    assert_eq!(
+        run(&["--spp", "0"]).trim(),
+        "error: --spp 0: a pixel needs at least 1 sample"
+    );
+    assert_eq!(
+        run(&["--spp", "5"]).trim(),
+        "error: --spp 5: stratified sampling takes a square number of samples per pixel (1, 4, 9, \
+         16, ..., 256), found 5"
+    );
+    assert_eq!(
+        run(&["--spp", "1000000"]).trim(),
+        "error: --spp 1000000: at most 256 samples per pixel (16 x 16), found 1000000"
+    );
+    assert_eq!(
+        run(&["--antialias", "adaptive", "--spp", "8"]).trim(),
+        "error: --spp 8: adaptive sampling subdivides a pixel into 1, 4, 16, 64 or 256 squares, \
+         found 8"
+    );
+    assert!(run(&["--spp", "-1"]).contains("-1"));
+    assert!(run(&["--spp", "99999999999"]).contains("--spp"));
+    // Fixed point places 16383 positions across exactly: 1024 pixels of 16 samples are too many.
+    let e = {
+        let o = snell(&[
+            "render",
+            &scene,
+            "-o",
+            out.to_str().unwrap(),
+            "--size",
+            "1024x2",
+            "--numeric",
+            "fixed",
+            "--spp",
+            "256",
+        ]);
+        assert!(!o.status.success());
+        stderr(&o)
+    };
+    assert!(
+        e.contains(
+            "too many sample positions across the image for this numeric type: at most 16383"
+        ),
+        "{e}"
+    );
+}
+
+#[test]
+fn scene_sampling_settings_apply_and_the_command_line_overrides_them() {
+    let dir = tmp("spp-scene");
+    let src = std::fs::read_to_string(example("spheres.snl")).unwrap();
+    let scene = dir.join("aa.snl");
+    let render = "render { max_depth 10 min_contribution 0.002 fresnel exact }";
+    assert!(src.contains(render));
+    let src = src.replace(
+        render,
+        "render { max_depth 10 min_contribution 0.002 antialias adaptive samples 4 }",
+    );
+    std::fs::write(&scene, src).unwrap();
+    let scene = scene.to_str().unwrap();
+    let (_, err) = render_png(&dir, "scene.png", scene, &["--stats"]);
+    assert!(
+        err.contains("sampling: adaptive, at most 4 squares (1 levels)"),
+        "{err}"
+    );
+    let (_, err) = render_png(&dir, "cli.png", scene, &["--stats", "--spp", "64"]);
+    assert!(
+        err.contains("sampling: adaptive, at most 64 squares (3 levels)"),
+        "{err}"
+    );
+    let (_, err) = render_png(
+        &dir,
+        "strat.png",
+        scene,
+        &["--stats", "--antialias", "stratified"],
+    );
+    assert!(
+        err.contains("sampling: 1 sample (the pixel centre)"),
+        "{err}"
+    );
+    let info = snell(&["info", scene]);
+    assert!(
+        stdout(&info)
+            .contains("sampling: adaptive, at most 4 squares (1 levels), contrast 0.003922"),
+        "{}",
+        stdout(&info)
+    );
+    // Through the display adapter too, with its coarser contrast.
+    let (_, err) = render_png(
+        &dir,
+        "panel.png",
+        scene,
+        &["--stats", "--display", "rgb565"],
+    );
+    assert!(err.contains("contrast 0.032258"), "{err}");
+}
