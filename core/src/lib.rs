@@ -62,7 +62,8 @@ pub use pool::Pool;
 pub use ray::{offset_ray_origin, Ray};
 pub use real::{Limits, Real};
 pub use scene::{
-    Camera, CameraError, CameraRays, FieldOfView, Light, Object, RenderSettings, Scene,
+    Camera, CameraError, CameraRays, FieldOfView, Light, Object, RenderSettings, Scene, Sky,
+    SkyError,
 };
 pub use shape::{check_limits, Hit, LimitError, LimitKind, Shape, ShapeError};
 pub use texture::{

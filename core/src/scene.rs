@@ -171,6 +171,120 @@ impl<R: Real> CameraRays<R> {
     }
 }
 
+/// A sky: radiance that depends on the direction of a ray that hits nothing, added to
+/// [`Scene::background`]: `color * (1 - d . up)^exponent` for a unit direction `d` (so `(0, 0, 0)` at
+/// the zenith, `color` at the horizon and up to `2^exponent * color` straight down). Heckbert's business
+/// card has `(0.7, 0.2, 0.5) (1 - d_z)^4` over a base of `(0.1, 0, 0.3)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sky<R> {
+    color: Rgb<R>,
+    up: Vec3<R>,
+    exponent: u8,
+}
+
+impl<R: Real> Sky<R> {
+    /// The largest exponent: `2^16` times the colour straight down is as far as the base `1 - d . up`
+    /// in `[0, 2]` should be raised (Q16.16 fixed point saturates above 32767).
+    pub const MAX_EXPONENT: u8 = 16;
+
+    /// A sky of `color` with the zenith along `up` (normalised here).
+    ///
+    /// # Errors
+    /// [`SkyError`] when `color` is negative or not finite, `up` is zero or not finite, or `exponent`
+    /// exceeds [`Sky::MAX_EXPONENT`].
+    pub fn new(color: Rgb<R>, up: Vec3<R>, exponent: u8) -> Result<Self, SkyError> {
+        let colour_ok =
+            color.is_finite() && color.r >= R::ZERO && color.g >= R::ZERO && color.b >= R::ZERO;
+        if !colour_ok {
+            return Err(SkyError::BadColor);
+        }
+        if exponent > Self::MAX_EXPONENT {
+            return Err(SkyError::BadExponent);
+        }
+        if !up.is_finite() {
+            return Err(SkyError::BadUp);
+        }
+        let up = up.try_normalize().ok_or(SkyError::BadUp)?;
+        Ok(Self {
+            color,
+            up,
+            exponent,
+        })
+    }
+
+    /// The colour at the horizon.
+    pub fn color(&self) -> Rgb<R> {
+        self.color
+    }
+
+    /// The unit direction of the zenith.
+    pub fn up(&self) -> Vec3<R> {
+        self.up
+    }
+
+    /// The exponent.
+    pub fn exponent(&self) -> u8 {
+        self.exponent
+    }
+
+    /// The sky's radiance in unit direction `d` (not counting the background it is added to); never
+    /// negative.
+    #[inline]
+    pub fn radiance(&self, d: Vec3<R>) -> Rgb<R> {
+        // `1 - d . up` is in [0, 2] for unit vectors; clamped so that rounding cannot make it negative
+        // (an odd exponent would then give negative light).
+        let base = (R::ONE - d.dot(self.up)).clamp_to(R::ZERO, R::TWO);
+        self.color * powi(base, u32::from(self.exponent))
+    }
+
+    /// The largest radiance of any direction: `2^exponent` times the brightest channel.
+    pub fn bound(&self) -> R {
+        self.color.max_channel() * powi(R::TWO, u32::from(self.exponent))
+    }
+}
+
+/// Why a [`Sky`] cannot be made.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SkyError {
+    /// The colour is negative or not finite.
+    BadColor,
+    /// The up direction is zero or not finite.
+    BadUp,
+    /// The exponent exceeds [`Sky::MAX_EXPONENT`].
+    BadExponent,
+}
+
+impl core::fmt::Display for SkyError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            SkyError::BadColor => "sky colour must be finite and not negative",
+            SkyError::BadUp => "sky up direction must be finite and not zero",
+            SkyError::BadExponent => "sky exponent must be 0 to 16",
+        })
+    }
+}
+
+impl core::error::Error for SkyError {}
+
+/// `x^n` by repeated squaring (exact for small powers of two, and in fixed point more accurate than
+/// `powf`).
+#[inline]
+pub(crate) fn powi<R: Real>(x: R, n: u32) -> R {
+    let mut n = n;
+    let mut base = x;
+    let mut acc = R::ONE;
+    while n > 0 {
+        if n & 1 == 1 {
+            acc *= base;
+        }
+        n >>= 1;
+        if n > 0 {
+            base *= base;
+        }
+    }
+    acc
+}
+
 /// Render settings that belong to a scene.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderSettings<R> {
@@ -199,8 +313,11 @@ impl<R: Real> Default for RenderSettings<R> {
 pub struct Scene<'a, R> {
     /// The camera.
     pub camera: Camera<R>,
-    /// Radiance of rays that hit nothing.
+    /// Radiance of rays that hit nothing (the whole of it when [`Scene::sky`] is `None`).
     pub background: Rgb<R>,
+    /// A direction-dependent sky added to [`Scene::background`] (`None` from [`Scene::new`]: a constant
+    /// background costs one branch per miss).
+    pub sky: Option<Sky<R>>,
     /// Ambient light, scaled by each Lambert lobe's `ka`.
     pub ambient: Rgb<R>,
     /// Index of refraction of the medium the camera and everything else sit in.
@@ -234,8 +351,8 @@ impl<R: Real> Default for Camera<R> {
 }
 
 impl<'a, R: Real> Scene<'a, R> {
-    /// A scene of the given storage with default camera and settings, black background, no ambient light,
-    /// no textures.
+    /// A scene of the given storage with default camera and settings, black background, no sky, no ambient
+    /// light, no textures.
     pub fn new(
         objects: &'a [Object<R>],
         materials: &'a [Material<R>],
@@ -244,6 +361,7 @@ impl<'a, R: Real> Scene<'a, R> {
         Self {
             camera: Camera::default(),
             background: Rgb::BLACK,
+            sky: None,
             ambient: Rgb::BLACK,
             outside_ior: R::ONE,
             objects,
@@ -252,6 +370,64 @@ impl<'a, R: Real> Scene<'a, R> {
             textures: &[],
             triangle_uvs: &[],
             settings: RenderSettings::default(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sky_gradient_from_zenith_to_nadir() {
+        let sky = Sky::new(Rgb::new(0.7, 0.2, 0.5), Vec3::new(0.0, 0.0, 3.0), 4).unwrap();
+        assert_eq!(sky.up(), Vec3::new(0.0, 0.0, 1.0));
+        assert_eq!(sky.radiance(Vec3::new(0.0, 0.0, 1.0)), Rgb::BLACK);
+        assert_eq!(
+            sky.radiance(Vec3::new(0.0, 1.0, 0.0)),
+            Rgb::new(0.7, 0.2, 0.5)
+        );
+        assert_eq!(
+            sky.radiance(Vec3::new(0.0, 0.0, -1.0)),
+            Rgb::new(11.2, 3.2, 8.0)
+        );
+        assert_eq!(sky.bound(), 0.7 * 16.0);
+        // Rounding beyond the zenith cannot make an odd power negative.
+        let odd = Sky::new(Rgb::splat(1.0f32), Vec3::new(0.0, 0.0, 1.0), 3).unwrap();
+        let d = Vec3::new(0.0, 0.0, 1.0f32.next_up());
+        assert_eq!(odd.radiance(d), Rgb::BLACK);
+    }
+
+    #[test]
+    fn sky_refuses_bad_values() {
+        let up = Vec3::new(0.0, 1.0, 0.0);
+        assert_eq!(
+            Sky::new(Rgb::new(-0.1, 0.0, 0.0), up, 1),
+            Err(SkyError::BadColor)
+        );
+        assert_eq!(
+            Sky::new(Rgb::new(f64::NAN, 0.0, 0.0), up, 1),
+            Err(SkyError::BadColor)
+        );
+        assert_eq!(
+            Sky::new(Rgb::splat(1.0), Vec3::ZERO, 1),
+            Err(SkyError::BadUp)
+        );
+        assert_eq!(
+            Sky::new(Rgb::splat(1.0), Vec3::new(f64::INFINITY, 0.0, 0.0), 1),
+            Err(SkyError::BadUp)
+        );
+        assert_eq!(
+            Sky::new(Rgb::splat(1.0), up, 17),
+            Err(SkyError::BadExponent)
+        );
+        assert!(Sky::new(Rgb::splat(1.0), up, 16).is_ok());
+    }
+
+    #[test]
+    fn powi_is_repeated_multiplication() {
+        for n in 0..20u32 {
+            assert_eq!(powi(1.5f64, n), 1.5f64.powi(n as i32), "n = {n}");
         }
     }
 }

@@ -15,7 +15,7 @@ use crate::media::{priority, IorStack};
 use crate::optics::{beer_lambert, reflect, refract, Interface};
 use crate::ray::{offset_ray_origin, Ray};
 use crate::real::Real;
-use crate::scene::{CameraError, CameraRays, Scene};
+use crate::scene::{powi, CameraError, CameraRays, Scene};
 use crate::shape::{Hit, Shape};
 use crate::texture::scalar;
 use crate::vec3::{Rgb, Vec3};
@@ -502,7 +502,10 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                 }
             }
             let Some((h, obj)) = hit else {
-                return beta * scene.background;
+                return match &scene.sky {
+                    None => beta * scene.background,
+                    Some(sky) => beta * (scene.background + sky.radiance(ray.d)),
+                };
             };
             if h.t.is_saturated()
                 || h.p.x.is_saturated()
@@ -890,19 +893,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
 fn phong_power<R: Real>(s: R, e: R) -> R {
     let ef = e.to_f64();
     if (0.0..=65535.0).contains(&ef) && ef == e.floor().to_f64() {
-        let mut n = ef as u32;
-        let mut base = s;
-        let mut acc = R::ONE;
-        while n > 0 {
-            if n & 1 == 1 {
-                acc *= base;
-            }
-            n >>= 1;
-            if n > 0 {
-                base *= base;
-            }
-        }
-        acc
+        powi(s, ef as u32)
     } else {
         s.powf(e)
     }
@@ -984,7 +975,7 @@ fn analyse<R: Real>(scene: &Scene<'_, R>) -> (Features, R) {
         light_sum += l.intensity.max_channel();
     }
     let ambient = scene.ambient.max_channel();
-    let mut direct = scene.background.max_channel();
+    let mut direct = scene.background.max_channel() + scene.sky.map_or(R::ZERO, |s| s.bound());
     let mut child = R::ZERO;
     let mut media = 0usize;
     let mut first_priority: Option<u8> = None;

@@ -9,8 +9,8 @@ use nom::sequence::preceded;
 use nom::Parser;
 use snell_core::{
     BindError, Camera, CameraError, Component, Dielectric, FieldOfView, Light, Lobe, Material,
-    MaterialError, Object, Pool, Real, RenderSettings, Rgb, Scene, Shape, Texture, TextureBinding,
-    TextureTarget, TriangleUv, Vec3,
+    MaterialError, Object, Pool, Real, RenderSettings, Rgb, Scene, Shape, Sky, Texture,
+    TextureBinding, TextureTarget, TriangleUv, Vec3,
 };
 
 use crate::error::{ErrorKind, Fail};
@@ -18,7 +18,7 @@ use crate::lex;
 use crate::names::{MaterialName, Names};
 use crate::syntax::{
     CameraNode, ComponentNode, Int, LightNode, LobeKind, MaterialHead, Num, RenderNode, ShapeKind,
-    ShapeNode, Statement, Vec3Tok,
+    ShapeNode, SkyNode, Statement, Vec3Tok,
 };
 use crate::texture::{NamedImage, SelectNode, TextureNode};
 use crate::{ParsedScene, SceneBuffers, DEFAULT_HEIGHT, DEFAULT_WIDTH};
@@ -131,6 +131,22 @@ pub(crate) fn int_in<'s>(t: Int<'s>, min: u32, max: u32) -> Checked<'s, u32> {
     }
 }
 
+/// `sky { color C up V exponent N }`: `up` defaults to `0 1 0` (the default camera's), `exponent` to 1.
+fn sky<'s, R: Real>(n: SkyNode<'s>) -> Checked<'s, Sky<R>> {
+    let c = color::<R>(required(n.color, n.keyword, "color")?, "sky colour")?;
+    let up = match n.up {
+        Some(t) => direction::<R>(t, "sky up")?,
+        None => Vec3::new(R::ZERO, R::ONE, R::ZERO),
+    };
+    let exponent = match n.exponent {
+        Some(t) => int_in(t, 0, u32::from(Sky::<R>::MAX_EXPONENT))?,
+        None => 1,
+    };
+    // Every way `Sky::new` can refuse has been checked above, with its location.
+    Sky::new(c, up, exponent as u8)
+        .map_err(|_| Fail::new(n.keyword, ErrorKind::ZeroVector { what: "sky up" }))
+}
+
 /// A key that has no default.
 pub(crate) fn required<'s, T>(v: Option<T>, keyword: &'s str, key: &'static str) -> Checked<'s, T> {
     v.ok_or(Fail::new(keyword, ErrorKind::MissingKey { key }))
@@ -160,6 +176,7 @@ pub(crate) struct Builder<'b, 'src, R> {
     image: Option<(&'src str, u32, u32)>,
     camera: Option<CameraDef<'src, R>>,
     background: Option<Rgb<R>>,
+    sky: Option<Sky<R>>,
     ambient: Option<Rgb<R>>,
     outside_ior: Option<R>,
     settings: Option<RenderSettings<R>>,
@@ -183,6 +200,7 @@ impl<'b, 'src, R: Real> Builder<'b, 'src, R> {
             image: None,
             camera: None,
             background: None,
+            sky: None,
             ambient: None,
             outside_ior: None,
             settings: None,
@@ -210,6 +228,10 @@ impl<'b, 'src, R: Real> Builder<'b, 'src, R> {
             Statement::Background { keyword, color: c } => {
                 let c = color(c, "background colour")?;
                 once(&mut self.background, keyword, c)
+            }
+            Statement::Sky(n) => {
+                let sky = sky::<R>(n)?;
+                once(&mut self.sky, n.keyword, sky)
             }
             Statement::Ambient { keyword, color: c } => {
                 let c = color(c, "ambient colour")?;
@@ -506,6 +528,7 @@ impl<'b, 'src, R: Real> Builder<'b, 'src, R> {
         );
         scene.camera = camera;
         scene.background = self.background.unwrap_or(Rgb::BLACK);
+        scene.sky = self.sky;
         scene.ambient = self.ambient.unwrap_or(Rgb::BLACK);
         scene.outside_ior = self.outside_ior.unwrap_or(R::ONE);
         scene.settings = self.settings.unwrap_or_default();

@@ -61,6 +61,15 @@ pub(crate) struct LightNode<'s> {
     pub intensity: Option<Vec3Tok<'s>>,
 }
 
+/// `sky { color C up V exponent N }`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct SkyNode<'s> {
+    pub keyword: &'s str,
+    pub color: Option<Vec3Tok<'s>>,
+    pub up: Option<Vec3Tok<'s>>,
+    pub exponent: Option<Int<'s>>,
+}
+
 /// The shape statements.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum ShapeKind {
@@ -264,6 +273,7 @@ pub(crate) enum Statement<'s> {
     Camera(CameraNode<'s>),
     Render(RenderNode<'s>),
     Light(LightNode<'s>),
+    Sky(SkyNode<'s>),
     Material(MaterialHead<'s>),
     Shape(ShapeNode<'s>),
     Texture(TextureNode<'s>),
@@ -364,7 +374,8 @@ pub(crate) fn block<'s, N>(
 }
 
 /// The statement keywords, for errors.
-const STATEMENTS: &str = "a statement (image, camera, background, ambient, outside_ior, render, \
+const STATEMENTS: &str =
+    "a statement (image, camera, background, sky, ambient, outside_ior, render, \
      light, texture, material, sphere, plane, triangle, parallelogram, disk, box, cone, cylinder)";
 
 /// One statement: a keyword and what follows it (`image 640 480`, `sphere { ... }`).
@@ -379,6 +390,7 @@ pub(crate) fn statement(i: &str) -> PResult<'_, Statement<'_>> {
         "background" => {
             arg(r, color).map(|(r, color)| (r, Statement::Background { keyword, color }))
         }
+        "sky" => sky(keyword, r),
         "ambient" => arg(r, color).map(|(r, color)| (r, Statement::Ambient { keyword, color })),
         "outside_ior" => arg(r, ior).map(|(r, ior)| (r, Statement::OutsideIor { keyword, ior })),
         "render" => render(keyword, r),
@@ -488,6 +500,33 @@ fn light_item<'s>(n: &mut LightNode<'s>, key: &'s str, i: &'s str) -> Option<PRe
     Some(match key {
         "position" => set(&mut n.position, key, i, vec3),
         "intensity" => set(&mut n.intensity, key, i, color),
+        _ => return None,
+    })
+}
+
+/// `sky { color C up V exponent N }` (after the keyword).
+fn sky<'s>(keyword: &'s str, i: &'s str) -> PResult<'s, Statement<'s>> {
+    let mut n = SkyNode {
+        keyword,
+        color: None,
+        up: None,
+        exponent: None,
+    };
+    let (i, ()) = block(
+        i,
+        &mut n,
+        "a key of sky (color, up, exponent) or `}`",
+        sky_item,
+    )?;
+    Ok((i, Statement::Sky(n)))
+}
+
+/// One item of `sky { ... }`.
+fn sky_item<'s>(n: &mut SkyNode<'s>, key: &'s str, i: &'s str) -> Option<PResult<'s, ()>> {
+    Some(match key {
+        "color" => set(&mut n.color, key, i, color),
+        "up" => set(&mut n.up, key, i, vec3),
+        "exponent" => set(&mut n.exponent, key, i, integer),
         _ => return None,
     })
 }

@@ -50,7 +50,7 @@ fn header() {
 fn unknown_statement_and_key() {
     assert_eq!(
         line3("spehre { }"),
-        "t.snl:3:1: error: expected a statement (image, camera, background, ambient, outside_ior, \
+        "t.snl:3:1: error: expected a statement (image, camera, background, sky, ambient, outside_ior, \
          render, light, texture, material, sphere, plane, triangle, parallelogram, disk, box, cone, \
          cylinder), found `spehre`"
     );
@@ -442,7 +442,7 @@ fn columns_count_characters_and_tabs_keep_the_caret_aligned() {
     let src = "snell 1\n\tbackground\u{3000}1 x\n";
     assert_eq!(
         report(src),
-        "t.snl:2:15: error: expected a statement (image, camera, background, ambient, outside_ior, \
+        "t.snl:2:15: error: expected a statement (image, camera, background, sky, ambient, outside_ior, \
          render, light, texture, material, sphere, plane, triangle, parallelogram, disk, box, cone, \
          cylinder), found `x`\n\
          \tbackground\u{3000}1 x\n\t             ^\n"
@@ -466,5 +466,33 @@ fn crlf_line_ends() {
     assert_eq!(
         report(src),
         "t.snl:2:7: error: expected an integer from 1 to 65535, found `0`\nimage 0 1\n      ^\n"
+    );
+}
+
+#[test]
+fn sky() {
+    assert_eq!(
+        line3("sky { up 0 0 1 }"),
+        "t.snl:3:1: error: `sky` is missing the key `color`"
+    );
+    assert_eq!(
+        line3("sky { color 1 exponent 17 }"),
+        "t.snl:3:24: error: expected an integer from 0 to 16, found `17`"
+    );
+    assert_eq!(
+        line3("sky { color 1 up 0 0 0 }"),
+        "t.snl:3:18: error: expected a non-zero sky up vector, found `0 0 0`"
+    );
+    assert_eq!(
+        line3("sky { color 1 -1 1 }"),
+        "t.snl:3:15: error: expected a non-negative sky colour, found `-1`"
+    );
+    assert_eq!(
+        error(&format!("{H}sky {{ color 1 }}\nsky {{ color 1 }}\n")),
+        "t.snl:4:1: error: duplicate `sky` statement (it may appear once)"
+    );
+    assert_eq!(
+        line3("sky { color 1 shade 2 }"),
+        "t.snl:3:15: error: expected a key of sky (color, up, exponent) or `}`, found `shade`"
     );
 }

@@ -18,7 +18,7 @@ fn scenes() -> Vec<PathBuf> {
     let mut v = Vec::new();
     for (dir, ext, at_least) in [
         ("../examples/scenes", "snl", 6),
-        ("../examples/scenes/peers", "snl", 1),
+        ("../examples/scenes/peers", "snl", 2),
         ("data/nff", "nff", 6),
     ] {
         let dir = root.join(dir);
