@@ -97,16 +97,24 @@ impl Sub for Fixed {
 }
 impl Mul for Fixed {
     type Output = Self;
-    /// Rounded to nearest, saturated.
+    /// Rounded to nearest (ties up), saturated.
     #[inline(always)]
     fn mul(self, o: Self) -> Self {
-        let p = self.to_bits() as i64 * o.to_bits() as i64;
-        Self::from_bits(sat((p + (1 << (FRAC - 1))) >> FRAC))
+        // `--cfg snell_fixed_crate_ops`: the `fixed` crate's operation instead, only to measure it in whole
+        // renders (docs/benchmarks.md); it rounds down, so its pixels are not the default build's.
+        #[cfg(snell_fixed_crate_ops)]
+        return Fixed(self.0.saturating_mul(o.0));
+        #[cfg(not(snell_fixed_crate_ops))]
+        {
+            let p = self.to_bits() as i64 * o.to_bits() as i64;
+            Self::from_bits(sat((p + (1 << (FRAC - 1))) >> FRAC))
+        }
     }
 }
 impl Div for Fixed {
     type Output = Self;
-    /// Rounded to nearest, saturated; `x / 0` saturates to the sign of `x` (`0 / 0` is 0).
+    /// Rounded to nearest (ties away from zero), saturated; `x / 0` saturates to the sign of `x` (`0 / 0`
+    /// is 0).
     #[inline(always)]
     fn div(self, o: Self) -> Self {
         let (a, b) = (self.to_bits() as i64, o.to_bits() as i64);
@@ -117,14 +125,18 @@ impl Div for Fixed {
                 _ => Fixed::MIN,
             };
         }
-        let n = a << FRAC;
-        // Round half away from zero.
-        let q = if (n < 0) == (b < 0) {
-            (n + b.abs() / 2 * b.signum()) / b
-        } else {
-            (n - b.abs() / 2 * b.signum()) / b
-        };
-        Self::from_bits(sat(q))
+        // As in `mul` (rounds towards zero).
+        #[cfg(snell_fixed_crate_ops)]
+        return Fixed(self.0.saturating_div(o.0));
+        #[cfg(not(snell_fixed_crate_ops))]
+        {
+            // Half away from zero on magnitudes, in one unsigned 64-bit division (`__aeabi_uldivmod` on
+            // Arm: the signed one wraps it in sign fix-ups): |a| 2^16 + |b| / 2 < 2^48, no overflow.
+            let (n, d) = (a.unsigned_abs() << FRAC, b.unsigned_abs());
+            let m = ((n + d / 2) / d) as i64;
+            let q = if (a < 0) != (b < 0) { -m } else { m };
+            Self::from_bits(sat(q))
+        }
     }
 }
 impl Neg for Fixed {
@@ -396,6 +408,67 @@ mod tests {
         assert_eq!(Fixed::from_f64(f64::NAN), Fixed::ZERO);
         assert_eq!(Fixed::from_f64(1e300), Fixed::MAX);
         assert!(Fixed::MAX.is_saturated() && !fx(1.0).is_saturated());
+    }
+
+    /// Snell's `*` and `/` round to nearest (ties up in `*`, away from zero in `/`): at most half an LSB from
+    /// the exact value. The `fixed` crate's `saturating_mul` rounds down (towards -inf) and its
+    /// `saturating_div` towards zero: up to one LSB off, always on one side (docs/benchmarks.md: why Snell
+    /// keeps its own).
+    #[test]
+    #[cfg(not(snell_fixed_crate_ops))]
+    fn mul_div_round_to_nearest_where_the_crate_truncates() {
+        let mut state = 0x5eed_u64;
+        let mut bits = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            // A random magnitude from 1 to 32 bits, so small and large operands both occur.
+            let width = 1 + (state >> 59) as u32;
+            ((state >> 16) as u32 >> (32 - width)) as i32 * if state & 1 == 0 { 1 } else { -1 }
+        };
+        // Exact rational p / q rounded half away from zero, saturated.
+        let nearest = |p: i128, q: i128| {
+            let m = (2 * p.abs() + q.abs()) / (2 * q.abs());
+            let m = if (p < 0) != (q < 0) { -m } else { m };
+            m.clamp(i32::MIN as i128, i32::MAX as i128) as i32
+        };
+        let (mut crate_mul_lsb, mut crate_div_lsb) = (0.0f64, 0.0f64);
+        for _ in 0..200_000 {
+            let (a, b) = (bits(), bits());
+            let (x, y) = (Fixed::from_bits(a), Fixed::from_bits(b));
+            let p = a as i128 * b as i128;
+            // Ties round up (towards +inf) in `*`.
+            let up = ((p + (1 << 15)) >> 16).clamp(i32::MIN as i128, i32::MAX as i128) as i32;
+            assert_eq!((x * y).to_bits(), up, "{a} * {b}");
+            let c = x.0.saturating_mul(y.0).to_bits();
+            if !(c == i32::MAX || c == i32::MIN) {
+                let err = ((c as i128) << 16) - p; // in 2^-32
+                assert!((-(1 << 16)..=0).contains(&err), "crate {a} * {b}");
+                crate_mul_lsb = crate_mul_lsb.max(-err as f64 / 65536.0);
+            }
+            if b != 0 {
+                let n = (a as i128) << 16;
+                assert_eq!((x / y).to_bits(), nearest(n, b as i128), "{a} / {b}");
+                let c = x.0.saturating_div(y.0).to_bits();
+                if !(c == i32::MAX || c == i32::MIN) {
+                    // Towards zero: |c| <= |n / b| < |c| + 1.
+                    let exact = n as f64 / b as f64;
+                    let err = c as f64 - exact;
+                    assert!(err.abs() < 1.0 && err * exact <= 0.0, "crate {a} / {b}");
+                    crate_div_lsb = crate_div_lsb.max(err.abs());
+                }
+            }
+        }
+        // Ties and exact edges.
+        assert_eq!((fx(LSB) * fx(0.5)).to_bits(), 1);
+        assert_eq!((fx(-LSB) * fx(0.5)).to_bits(), 0);
+        assert_eq!((Fixed::from_bits(1) / fx(2.0)).to_bits(), 1);
+        assert_eq!((Fixed::from_bits(-1) / fx(2.0)).to_bits(), -1);
+        assert_eq!((Fixed::MIN / fx(-1.0)), Fixed::MAX);
+        assert_eq!((Fixed::MAX / Fixed::from_bits(1)), Fixed::MAX);
+        assert_eq!((Fixed::MIN / Fixed::from_bits(1)), Fixed::MIN);
+        // The crate's errors reach almost a whole LSB where Snell's stay within half of one.
+        assert!(crate_mul_lsb > 0.99 && crate_div_lsb > 0.99);
     }
 
     #[test]
