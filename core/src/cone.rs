@@ -111,42 +111,70 @@ impl<R: Real> Cone<R> {
     }
 
     /// Nearest intersection with `0 < t < t_max`, in coordinates relative to the base.
+    ///
+    /// From far away the origin is first advanced along the ray to where a crossing can begin (see
+    /// `Cone::advance`), so that the quadratic's terms stay within fixed point's range. A root is taken
+    /// only when its error interval allows, as pbrt takes a quadric's roots: the coefficients carry
+    /// rounding errors (bounded by `Cone::coefficient_errors`), and for a ray nearly along the surface, or
+    /// from an origin within rounding of it, they can be as small as their errors, so that a root computed
+    /// at a small positive `t` is the surface just left. The root's error bound (`root_error`) must leave
+    /// `t > 0`, the height within `[0, height]` and the radius positive (the nappe); otherwise the other
+    /// root is tried. The discriminant is exact in fixed point ([`Real::sqrt_discriminant`]).
     #[inline]
     pub fn intersect(&self, ray: &Ray<R>, t_max: R) -> Option<Hit<R>> {
-        let o = ray.o - self.base;
-        let oa = o.dot(self.axis);
+        let mut o = ray.o - self.base;
+        let mut oa = o.dot(self.axis);
         let da = ray.d.dot(self.axis);
-        let op = o - self.axis * oa;
+        let mut op = o - self.axis * oa;
         let dp = ray.d - self.axis * da;
+        let ts = self.advance(oa, op, da, dp)?;
+        if ts > R::ZERO {
+            // The advanced (rounded) origin is taken as the ray's: the ray solved is the parallel one
+            // through it, a rounding away from the original, which moves the hit along the surface (the
+            // hit point is re-projected onto it). Rays spawned from the surface are within reach and
+            // never advanced, so their bounds below are those of the ray itself.
+            o += ray.d * ts;
+            oa = o.dot(self.axis);
+            op = o - self.axis * oa;
+            if self.out_of_reach(oa, op) {
+                // Past one of the two regions before entering the other: no crossing.
+                return None;
+            }
+        }
+        let t_max = t_max - ts;
         let k = self.slope;
         let r_o = self.r0 + k * oa;
         // a t^2 + 2 b t + c = 0.
         let a = dp.length_squared() - k * k * da * da;
         let b = op.dot(dp) - k * da * r_o;
         let c = op.length_squared() - r_o * r_o;
-        let (t0, t1) = if a == R::ZERO {
+        // The roots `q / a` and `c / q` with `q = -(b + sign(b) s)`, `s = sqrt(b^2 - a c)`, nearest first,
+        // each with whether it is `q / a`; a linear equation (`a == 0`) has the one root `c / q`, `q = -2 b`.
+        let (roots, over_a, q, s) = if a == R::ZERO {
             if b == R::ZERO {
                 return None;
             }
-            let t = -c / (R::TWO * b);
-            (t, t)
+            let q = -(R::TWO * b);
+            let t = c / q;
+            ([t, t], [false, false], q, R::ZERO)
         } else {
-            let disc = b * b - a * c;
-            if disc < R::ZERO {
-                return None;
-            }
-            let q = -(b + disc.sqrt().with_sign_of(b));
+            // Exact in fixed point: for a ray nearly along the surface `b` and `c` are a few hundred LSB,
+            // both products below one LSB in Q16.16, and the root of their difference is not.
+            let s = R::sqrt_discriminant(a, b, c)?;
+            let q = -(b + s.with_sign_of(b));
             if q == R::ZERO {
                 return None;
             }
             let (x, y) = (q / a, c / q);
             if x < y {
-                (x, y)
+                ([x, y], [true, false], q, s)
             } else {
-                (y, x)
+                ([y, x], [false, true], q, s)
             }
         };
-        for t in [t0, t1] {
+        // Error bounds, computed for the first candidate only: rays that miss pay nothing.
+        let mut errors: Option<CoefficientErrors> = None;
+        for (t, over_a) in roots.into_iter().zip(over_a) {
             if !(t > R::ZERO && t < t_max) {
                 continue;
             }
@@ -159,9 +187,187 @@ impl<R: Real> Cone<R> {
             if r < R::ZERO {
                 continue;
             }
-            return Some(self.hit_at(ray, t, h, r, op + dp * t));
+            let e = *errors
+                .get_or_insert_with(|| self.coefficient_errors(ray.d, o, oa, da, op, dp, r_o));
+            let f = |x: R| x.to_f64();
+            let Some(et) = root_error::<R>(f(t), over_a, [f(a), f(b), f(c)], f(q), f(s), e) else {
+                continue;
+            };
+            // h = oa + da t and r = r0 + k h, with the errors of oa, da and t.
+            let (t64, h64, r64, da64, k64) = (f(t), f(h), f(r), f(da).abs(), f(k).abs());
+            let eh = e.oa
+                + da64 * et
+                + (t64 + et) * e.da
+                + R::round_off(1, da64 * t64)
+                + R::round_off(R::ADD_ROUNDINGS, h64.abs());
+            let er =
+                k64 * eh + R::round_off(1, k64 * h64.abs()) + R::round_off(R::ADD_ROUNDINGS, r64);
+            let (eh, er) = (eh * (1.0 + BOUND_ARITHMETIC), er * (1.0 + BOUND_ARITHMETIC));
+            if !(t64 > et && h64 > eh && h64 < f(self.height) - eh && r64 > er) {
+                continue;
+            }
+            let mut hit = self.hit_at(ray, t, h, r, op + dp * t);
+            hit.t = ts + t;
+            return Some(hit);
         }
         None
+    }
+
+    /// True when the origin (relative to the base: `oa` along the axis, `op` across) is farther than
+    /// `2 r_max` from the axis or outside `-height <= oa <= 2 height`. Within, `|op|^2 <= 4 r_max^2` and
+    /// `|r0 + slope oa| <= 2 r_max`, so the quadratic's terms stay within fixed point's range (radii up to
+    /// 90: `4 r_max^2 < 32768`).
+    fn out_of_reach(&self, oa: R, op: Vec3<R>) -> bool {
+        let reach = R::TWO * self.max_radius();
+        oa < -self.height
+            || oa > R::TWO * self.height
+            || op.x.abs() > reach
+            || op.y.abs() > reach
+            || op.z.abs() > reach
+            || R::norm3([op.x, op.y, op.z]) > reach
+    }
+
+    /// How far to advance a ray's origin before solving, or `None` when the ray certainly misses: `0` when
+    /// the origin is within reach (`Cone::out_of_reach`), else the later of the ray's entry into the slab
+    /// `0 <= h <= height` and its entry into the distance `sqrt(|l|^2 + 2.25 r_max^2)` from the axis (`l`
+    /// the perpendicular part at its closest approach, which must be within `r_max`): at least `1.5 r_max`,
+    /// clear of the surface, and at most `2 r_max`.
+    /// Every crossing lies in both regions, so none is skipped; at the advanced origin both hold unless the
+    /// ray left one before entering the other, which the caller checks.
+    fn advance(&self, oa: R, op: Vec3<R>, da: R, dp: Vec3<R>) -> Option<R> {
+        if !self.out_of_reach(oa, op) {
+            return Some(R::ZERO);
+        }
+        let mut ts = R::ZERO;
+        if oa < -self.height {
+            if !(da > R::ZERO) {
+                return None;
+            }
+            ts = -oa / da;
+        } else if oa > R::TWO * self.height {
+            if !(da < R::ZERO) {
+                return None;
+            }
+            ts = (self.height - oa) / da;
+        }
+        let rmax = self.max_radius();
+        let reach = R::TWO * rmax;
+        if op.x.abs() > reach
+            || op.y.abs() > reach
+            || op.z.abs() > reach
+            || R::norm3([op.x, op.y, op.z]) > reach
+        {
+            let dp2 = dp.length_squared();
+            if dp2 == R::ZERO {
+                return None;
+            }
+            let tp = -op.dot(dp) / dp2;
+            if !(tp > R::ZERO) {
+                return None;
+            }
+            let l = op + dp * tp;
+            if l.x.abs() > rmax
+                || l.y.abs() > rmax
+                || l.z.abs() > rmax
+                || R::norm3([l.x, l.y, l.z]) > rmax
+            {
+                return None;
+            }
+            ts = ts.max(tp - (R::ONE + R::HALF) * rmax / dp2.sqrt());
+        }
+        Some(ts)
+    }
+
+    /// Bounds on the absolute errors of the coefficients `a`, `b`, `c` that [`Cone::intersect`] computes,
+    /// and of `oa` and `da`, against the same formulas evaluated exactly on the stored ray and cone.
+    /// Evaluated in `f64`, which holds fixed point's and `f32`'s values exactly and whose own rounding is
+    /// covered by a relative `64 eps` (fewer than 64 operations per bound). `G(n, m)` is
+    /// [`Real::round_off`]: `n` roundings of values of size `m`; a sum or difference counts `A`, a dot
+    /// product `D`, a product one ([`Real::ADD_ROUNDINGS`], [`Real::DOT_ROUNDINGS`]). Step by step, with
+    /// `l(v) = |v|_1`, `m(v) = |v|_max`, `e_v` the bound for each component of `v`:
+    ///
+    /// - `o = ray.o - base` (or the advanced origin): `e_o = G(A, m(o))`;
+    /// - `oa = o . axis`: `l(axis) e_o + G(D, l(axis) m(o))`; `da = d . axis`: `G(D, sum |d_i axis_i|)`;
+    /// - `op = o - axis oa`: `e_o + m(axis) e_oa + G(1, m(axis) |oa|) + G(A, m(op))`; `dp = d - axis da`:
+    ///   `m(axis) e_da + G(1, m(axis) |da|) + G(A, m(dp))`;
+    /// - `r_o = r0 + k oa`: `|k| e_oa + G(1, |k oa|) + G(A, |r_o|)`;
+    /// - a product `x y` of computed values with errors `e_x`, `e_y` is off by `|x| e_y + |y| e_x + e_x
+    ///   e_y` plus its rounding, a square or a dot product with itself by `e_x (2 |x| + e_x)` per
+    ///   component;
+    /// - `c = op . op - r_o r_o`: `e_op (2 l(op) + 3 e_op) + e_ro (2 |r_o| + e_ro) + G(D, |op|^2) + G(1,
+    ///   r_o^2) + G(A, |op|^2 + r_o^2)`;
+    /// - `b = op . dp - (k da) r_o`: `l(dp) e_op + l(op) e_dp + 3 e_op e_dp`, then `|k da| e_ro + |r_o|
+    ///   e_kd + e_kd e_ro` with `e_kd = |k| e_da + G(1, |k da|)`, and the roundings `G(D, sum |op_i dp_i|)
+    ///   + G(1, |k da r_o|) + G(A, |op . dp| + |k da r_o|)`;
+    /// - `a = dp . dp - ((k k) da) da`: `e_dp (2 l(dp) + 3 e_dp) + G(D, |dp|^2)`, the chain's errors one
+    ///   product at a time, and `G(A, |dp|^2 + k^2 da^2)`.
+    #[allow(clippy::too_many_arguments)]
+    fn coefficient_errors(
+        &self,
+        d: Vec3<R>,
+        o: Vec3<R>,
+        oa: R,
+        da: R,
+        op: Vec3<R>,
+        dp: Vec3<R>,
+        r_o: R,
+    ) -> CoefficientErrors {
+        let g = R::round_off;
+        let (add, dot) = (R::ADD_ROUNDINGS, R::DOT_ROUNDINGS);
+        let v = |x: Vec3<R>| [x.x.to_f64(), x.y.to_f64(), x.z.to_f64()];
+        let l = |x: [f64; 3]| x[0].abs() + x[1].abs() + x[2].abs();
+        let m = |x: [f64; 3]| x[0].abs().max(x[1].abs()).max(x[2].abs());
+        let dot_abs = |x: [f64; 3], y: [f64; 3]| {
+            x[0].abs() * y[0].abs() + x[1].abs() * y[1].abs() + x[2].abs() * y[2].abs()
+        };
+        let (d, o, op, dp, axis) = (v(d), v(o), v(op), v(dp), v(self.axis));
+        let (oa, da, r_o, k) = (
+            oa.to_f64().abs(),
+            da.to_f64().abs(),
+            r_o.to_f64().abs(),
+            self.slope.to_f64().abs(),
+        );
+        let (la, ma) = (l(axis), m(axis));
+        let e_o = g(add, m(o));
+        let e_oa = la * e_o + g(dot, la * m(o));
+        let e_da = g(dot, dot_abs(d, axis));
+        let e_op = e_o + ma * e_oa + g(1, ma * oa) + g(add, m(op));
+        let e_dp = ma * e_da + g(1, ma * da) + g(add, m(dp));
+        let e_ro = k * e_oa + g(1, k * oa) + g(add, r_o);
+        let (lop, ldp) = (l(op), l(dp));
+        let (opsq, dpsq) = (dot_abs(op, op), dot_abs(dp, dp));
+        let ec = e_op * (2.0 * lop + 3.0 * e_op)
+            + e_ro * (2.0 * r_o + e_ro)
+            + g(dot, opsq)
+            + g(1, r_o * r_o)
+            + g(add, opsq + r_o * r_o);
+        let kd = k * da;
+        let e_kd = k * e_da + g(1, kd);
+        let opdp = dot_abs(op, dp);
+        let eb = ldp * e_op
+            + lop * e_dp
+            + 3.0 * e_op * e_dp
+            + kd * e_ro
+            + r_o * e_kd
+            + e_kd * e_ro
+            + g(dot, opdp)
+            + g(1, kd * r_o)
+            + g(add, opdp + kd * r_o);
+        // ((k k) da) da, one product at a time.
+        let kk = k * k;
+        let e_kk = g(1, kk);
+        let e_kkd = kk * e_da + da * e_kk + e_kk * e_da + g(1, kk * da);
+        let e_kkdd = kk * da * e_da + da * e_kkd + e_kkd * e_da + g(1, kk * da * da);
+        let ea =
+            e_dp * (2.0 * ldp + 3.0 * e_dp) + g(dot, dpsq) + e_kkdd + g(add, dpsq + kk * da * da);
+        let margin = 1.0 + BOUND_ARITHMETIC;
+        CoefficientErrors {
+            a: ea * margin,
+            b: eb * margin,
+            c: ec * margin,
+            oa: e_oa * margin,
+            da: e_da * margin,
+        }
     }
 
     fn hit_at(&self, _ray: &Ray<R>, t: R, h: R, r: R, w: Vec3<R>) -> Hit<R> {
@@ -205,6 +411,80 @@ impl<R: Real> Cone<R> {
             p_error,
         }
     }
+}
+
+/// The relative rounding of the `f64` evaluation of an error bound: fewer than 64 operations, each off
+/// by at most half an `f64` ULP.
+const BOUND_ARITHMETIC: f64 = 64.0 * f64::EPSILON;
+
+/// Bounds on the absolute errors of a cone's quadratic coefficients and of `oa`, `da` (from
+/// `Cone::coefficient_errors`), in `f64`.
+#[derive(Clone, Copy, Debug)]
+struct CoefficientErrors {
+    a: f64,
+    b: f64,
+    c: f64,
+    oa: f64,
+    da: f64,
+}
+
+/// A bound on the error of the root `t` of `a t^2 + 2 b t + c = 0` computed as `q / a` (`over_a`) or
+/// `c / q`, with `q = -(b + sign(b) s)` and `s = sqrt(b^2 - a c)` (`s = 0` with `q = -2 b` when `a = 0`),
+/// should the exact root exist, or `None` when `q` or the divisor might be zero. Interval arithmetic as
+/// pbrt's `Interval` (`G`, `A` as in `Cone::coefficient_errors`), in `f64`:
+///
+/// - `|disc* - disc| <= E = 2 |b| e_b + e_b^2 + |a| e_c + |c| e_a + e_a e_c`, plus the rounding of
+///   `b^2 - a c`, `G(3, b^2 + |a c|)` for floats (fixed point forms it exactly: `G(3 A, ..)` is 0); the
+///   computed `s` is within `G(2, s)` of the computed discriminant's root (fixed point's integer root
+///   rounds down by less than an LSB), so `s*` lies in `[sqrt(max((s - G(2, s))^2 - E, 0)), sqrt((s +
+///   G(2, s))^2 + E)]`, which bounds `e_s`. Where `s^2 < E` the crossing may not exist at all (a ray
+///   within rounding of tangent); the root is then kept only if its interval is clear of the surface
+///   just left, the ends and the apex, like any other, so that a ray leaving the surface is never taken
+///   back to it;
+/// - `e_q = e_b + e_s + G(A, |q|)`, and `|q| > e_q`;
+/// - `|c* / q* - c / q| <= (|t| e_q + e_c) / (|q| - e_q)`, `|q* / a* - q / a| <= (|t| e_a + e_q) /
+///   (|a| - e_a)` with `|a| > e_a`, each plus the division's `G(1, |t|)`.
+fn root_error<R: Real>(
+    t: f64,
+    over_a: bool,
+    [a, b, c]: [f64; 3],
+    q: f64,
+    s: f64,
+    e: CoefficientErrors,
+) -> Option<f64> {
+    let g = R::round_off;
+    let (a, b, c, q, t) = (a.abs(), b.abs(), c.abs(), q.abs(), t.abs());
+    let e_q = if a == 0.0 {
+        // a == 0: q = -2 b, exact but for b's error.
+        2.0 * e.b
+    } else {
+        let big_e = 2.0 * b * e.b
+            + e.b * e.b
+            + a * e.c
+            + c * e.a
+            + e.a * e.c
+            // Two products and a difference in floats; exact in fixed point (`ADD_ROUNDINGS` 0).
+            + g(3 * R::ADD_ROUNDINGS, b * b + a * c);
+        // The computed root is within G(2, s) of the computed discriminant's; the exact one lies in
+        // [sqrt(max((s - G(2, s))^2 - E, 0)), sqrt((s + G(2, s))^2 + E)] if it exists.
+        let (s_lo, s_hi) = ((s - g(2, s)).max(0.0), s + g(2, s));
+        let lo = crate::math::sqrt((s_lo * s_lo - big_e).max(0.0));
+        let hi = crate::math::sqrt(s_hi * s_hi + big_e);
+        let e_s = (s - lo).max(hi - s);
+        e.b + e_s + g(R::ADD_ROUNDINGS, q)
+    };
+    if !(q > e_q) {
+        return None;
+    }
+    let et = if over_a {
+        if !(a > e.a) {
+            return None;
+        }
+        (t * e.a + e_q) / (a - e.a)
+    } else {
+        (t * e_q + e.c) / (q - e_q)
+    };
+    Some((et + g(1, t)) * (1.0 + BOUND_ARITHMETIC))
 }
 
 #[cfg(test)]

@@ -203,6 +203,8 @@ impl Real for Fixed {
     const HALF: Self = Fixed::from_bits(ONE_BITS / 2);
     const INFINITY: Self = Fixed::MAX;
     const NAME: &'static str = "fixed";
+    const ADD_ROUNDINGS: u32 = 0;
+    const DOT_ROUNDINGS: u32 = 1;
     const LIMITS: Option<Limits> = Some(Limits {
         max_coordinate: 1000.0,
         max_radius: 90.0,
@@ -307,6 +309,11 @@ impl Real for Fixed {
         self - Self::LSB
     }
     #[inline]
+    fn round_off(n: u32, _magnitude: f64) -> f64 {
+        // Products, quotients and dot products round to nearest: half an LSB each.
+        n as f64 * (0.5 / ONE_BITS as f64)
+    }
+    #[inline]
     fn rounding_error(n: u32, magnitude: Self) -> Self {
         // n (1 + |m|) LSB, computed in 64 bits and saturated.
         let m = magnitude.to_bits().unsigned_abs() as i64;
@@ -349,6 +356,18 @@ impl Real for Fixed {
             })
             .fold(0u64, |a, x| a.saturating_add(x));
         Self::from_bits(sat(isqrt(s) as i64))
+    }
+    fn sqrt_discriminant(a: Self, b: Self, c: Self) -> Option<Self> {
+        // b^2 - a c in Q32.32: each product of two Q16.16 values is at most 2^62, their difference fits
+        // i128; its integer square root is the Q16.16 result, rounded down.
+        let w = |x: Self| x.to_bits() as i64;
+        let d = (w(b) * w(b)) as i128 - (w(a) * w(c)) as i128;
+        if d < 0 {
+            return None;
+        }
+        Some(Self::from_bits(sat(
+            isqrt(u64::try_from(d).unwrap_or(u64::MAX)) as i64,
+        )))
     }
     fn representable(v: f64) -> bool {
         v.is_finite() && v.abs() <= I16F16::MAX.to_num::<f64>()
@@ -483,6 +502,27 @@ mod tests {
             [fx(200.0), fx(-200.0), fx(1.0)],
         );
         assert_eq!(d, Fixed::ZERO);
+    }
+
+    #[test]
+    fn discriminant_is_exact_below_one_lsb() {
+        let f = Fixed::from_bits;
+        // A ray nearly along a cone: a = 153, b = -43, c = -90 LSB. b^2 and a c are 0.03 and 0.2 LSB in
+        // Q16.16, b^2 - a c = 15619 LSB^2 exactly, its root 124.97 LSB.
+        assert_eq!(
+            Fixed::sqrt_discriminant(f(153), f(-43), f(-90)),
+            Some(f(124))
+        );
+        assert_eq!(Fixed::sqrt_discriminant(f(153), f(-43), f(90)), None);
+        assert_eq!(
+            Fixed::sqrt_discriminant(fx(1.0), fx(3.0), fx(-16.0)),
+            Some(fx(5.0))
+        );
+        // Out of range: saturates.
+        assert_eq!(
+            Fixed::sqrt_discriminant(Fixed::MIN, Fixed::MAX, Fixed::MAX),
+            Some(Fixed::MAX)
+        );
     }
 
     #[test]

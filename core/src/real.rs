@@ -110,6 +110,19 @@ pub trait Real:
     fn norm3(v: [Self; 3]) -> Self {
         Self::dot3(v, v).sqrt()
     }
+    /// `sqrt(b^2 - a c)`, the root of the discriminant of `a t^2 + 2 b t + c = 0`, or `None` when it is
+    /// negative. Fixed point forms `b^2 - a c` exactly in 64 bits and takes its integer square root: for
+    /// coefficients of a few hundred LSB both products are below one LSB in Q16.16, yet their difference's
+    /// square root has all its bits.
+    #[inline(always)]
+    fn sqrt_discriminant(a: Self, b: Self, c: Self) -> Option<Self> {
+        let d = b * b - a * c;
+        if d < Self::ZERO {
+            None
+        } else {
+            Some(d.sqrt())
+        }
+    }
     /// True when `v` converts to this type without overflow (to a finite value for floats, within range
     /// for fixed point).
     fn representable(v: f64) -> bool {
@@ -142,6 +155,20 @@ pub trait Real:
     /// For floats this is pbrt's `gamma(n) * magnitude` with `gamma(n) = n u / (1 - n u)` and `u` the unit
     /// roundoff (half an ULP of 1). Shapes build their hit-point error bounds from it.
     fn rounding_error(n: u32, magnitude: Self) -> Self;
+    /// An upper bound, in `f64`, on the rounding error of `n` operations as this type performs them on
+    /// values of size `magnitude`, for error analyses that carry their inputs' errors themselves and are
+    /// evaluated in `f64` (the cone's root bounds): for floats `gamma(n) magnitude`, as
+    /// [`Real::rounding_error`]; in fixed point half an LSB per rounded product, quotient or dot product,
+    /// whatever the magnitude ([`Real::rounding_error`] adds an LSB per rounding and one per unit of
+    /// magnitude, for the quantised unit directions that hit-point bounds have to allow for).
+    fn round_off(n: u32, magnitude: f64) -> f64;
+    /// The roundings a sum or difference counts for in [`Real::round_off`]: one for floats; none in fixed
+    /// point, where it is exact (short of saturation, which the working range excludes).
+    const ADD_ROUNDINGS: u32 = 1;
+    /// The roundings a three-term dot product ([`Real::dot3`]) counts for in [`Real::round_off`]: three for
+    /// floats (pbrt's `gamma(3)` for a sum of three products); fixed point accumulates in 64 bits and
+    /// rounds once.
+    const DOT_ROUNDINGS: u32 = 3;
 
     /// The smaller of two values (NaN-free inputs assumed; returns `other` if `self` is NaN).
     #[inline(always)]
@@ -248,6 +275,11 @@ macro_rules! float_real {
             #[inline(always)]
             fn next_down(self) -> Self {
                 <$t>::next_down(self)
+            }
+            #[inline]
+            fn round_off(n: u32, magnitude: f64) -> f64 {
+                let nu = n as f64 * (<$t>::EPSILON as f64 * 0.5);
+                nu / (1.0 - nu) * magnitude
             }
             #[inline(always)]
             fn rounding_error(n: u32, magnitude: Self) -> Self {

@@ -740,11 +740,15 @@ fn reintersect_fixed_point() {
     ]);
 }
 
-/// Fails on the current core: the fixed-point cone's hit point can lie farther from the surface than its
-/// error bound along the normal (seed 1, shape #0: 4.1e-3 = 268 LSB off, `|n| . p_error` = 3.4e-3 = 221 LSB;
-/// ray origin 175 units away).
+/// Found the fixed-point cone's hit point farther from the surface than its error bound along the normal
+/// (seed 1, shape #0: 4.1e-3 = 268 LSB off, `|n| . p_error` = 3.4e-3 = 221 LSB; ray origin 175 units away),
+/// fixed in deabac2 (the bound includes the axis' length error); then a small cone (seed 1, shape #2,
+/// radius 0.07 to 0.12) re-hit at t = 0.0044 by a ray leaving it outward nearly along its surface: exactly,
+/// b = -8.3 LSB, c = 13 LSB and b^2 - a c < 0 (a miss), but both products were below one LSB in Q16.16, so
+/// the discriminant came out 0 and `q / a` a root. Fixed by forming the discriminant with one rounding and
+/// taking a root only when its sign is certain under the coefficients' derived error bounds
+/// (`Cone::coefficient_errors`).
 #[test]
-#[ignore = "known limit: in fixed point a small cone (seed 1, shape #2, radius 0.07 to 0.12) is re-hit at t = 0.0044 by a ray leaving it outward: the cone quadratic loses precision in Q16.16 for rays nearly along its surface"]
 fn reintersect_fixed_point_cone() {
     fixed_point(&[ShapeKind::Cone]);
 }
