@@ -97,16 +97,24 @@ impl Sub for Fixed {
 }
 impl Mul for Fixed {
     type Output = Self;
-    /// Rounded to nearest, saturated.
+    /// Rounded to nearest (ties up), saturated.
     #[inline(always)]
     fn mul(self, o: Self) -> Self {
-        let p = self.to_bits() as i64 * o.to_bits() as i64;
-        Self::from_bits(sat((p + (1 << (FRAC - 1))) >> FRAC))
+        // `--cfg snell_fixed_crate_ops`: the `fixed` crate's operation instead, only to measure it in whole
+        // renders (docs/benchmarks.md); it rounds down, so its pixels are not the default build's.
+        #[cfg(snell_fixed_crate_ops)]
+        return Fixed(self.0.saturating_mul(o.0));
+        #[cfg(not(snell_fixed_crate_ops))]
+        {
+            let p = self.to_bits() as i64 * o.to_bits() as i64;
+            Self::from_bits(sat((p + (1 << (FRAC - 1))) >> FRAC))
+        }
     }
 }
 impl Div for Fixed {
     type Output = Self;
-    /// Rounded to nearest, saturated; `x / 0` saturates to the sign of `x` (`0 / 0` is 0).
+    /// Rounded to nearest (ties away from zero), saturated; `x / 0` saturates to the sign of `x` (`0 / 0`
+    /// is 0).
     #[inline(always)]
     fn div(self, o: Self) -> Self {
         let (a, b) = (self.to_bits() as i64, o.to_bits() as i64);
@@ -117,14 +125,18 @@ impl Div for Fixed {
                 _ => Fixed::MIN,
             };
         }
-        let n = a << FRAC;
-        // Round half away from zero.
-        let q = if (n < 0) == (b < 0) {
-            (n + b.abs() / 2 * b.signum()) / b
-        } else {
-            (n - b.abs() / 2 * b.signum()) / b
-        };
-        Self::from_bits(sat(q))
+        // As in `mul` (rounds towards zero).
+        #[cfg(snell_fixed_crate_ops)]
+        return Fixed(self.0.saturating_div(o.0));
+        #[cfg(not(snell_fixed_crate_ops))]
+        {
+            // Half away from zero on magnitudes, in one unsigned 64-bit division (`__aeabi_uldivmod` on
+            // Arm: the signed one wraps it in sign fix-ups): |a| 2^16 + |b| / 2 < 2^48, no overflow.
+            let (n, d) = (a.unsigned_abs() << FRAC, b.unsigned_abs());
+            let m = ((n + d / 2) / d) as i64;
+            let q = if (a < 0) != (b < 0) { -m } else { m };
+            Self::from_bits(sat(q))
+        }
     }
 }
 impl Neg for Fixed {
@@ -191,6 +203,8 @@ impl Real for Fixed {
     const HALF: Self = Fixed::from_bits(ONE_BITS / 2);
     const INFINITY: Self = Fixed::MAX;
     const NAME: &'static str = "fixed";
+    const ADD_ROUNDINGS: u32 = 0;
+    const DOT_ROUNDINGS: u32 = 1;
     const LIMITS: Option<Limits> = Some(Limits {
         max_coordinate: 1000.0,
         max_radius: 90.0,
@@ -295,6 +309,11 @@ impl Real for Fixed {
         self - Self::LSB
     }
     #[inline]
+    fn round_off(n: u32, _magnitude: f64) -> f64 {
+        // Products, quotients and dot products round to nearest: half an LSB each.
+        n as f64 * (0.5 / ONE_BITS as f64)
+    }
+    #[inline]
     fn rounding_error(n: u32, magnitude: Self) -> Self {
         // n (1 + |m|) LSB, computed in 64 bits and saturated.
         let m = magnitude.to_bits().unsigned_abs() as i64;
@@ -337,6 +356,18 @@ impl Real for Fixed {
             })
             .fold(0u64, |a, x| a.saturating_add(x));
         Self::from_bits(sat(isqrt(s) as i64))
+    }
+    fn sqrt_discriminant(a: Self, b: Self, c: Self) -> Option<Self> {
+        // b^2 - a c in Q32.32: each product of two Q16.16 values is at most 2^62, their difference fits
+        // i128; its integer square root is the Q16.16 result, rounded down.
+        let w = |x: Self| x.to_bits() as i64;
+        let d = (w(b) * w(b)) as i128 - (w(a) * w(c)) as i128;
+        if d < 0 {
+            return None;
+        }
+        Some(Self::from_bits(sat(
+            isqrt(u64::try_from(d).unwrap_or(u64::MAX)) as i64,
+        )))
     }
     fn representable(v: f64) -> bool {
         v.is_finite() && v.abs() <= I16F16::MAX.to_num::<f64>()
@@ -398,6 +429,67 @@ mod tests {
         assert!(Fixed::MAX.is_saturated() && !fx(1.0).is_saturated());
     }
 
+    /// Snell's `*` and `/` round to nearest (ties up in `*`, away from zero in `/`): at most half an LSB from
+    /// the exact value. The `fixed` crate's `saturating_mul` rounds down (towards -inf) and its
+    /// `saturating_div` towards zero: up to one LSB off, always on one side (docs/benchmarks.md: why Snell
+    /// keeps its own).
+    #[test]
+    #[cfg(not(snell_fixed_crate_ops))]
+    fn mul_div_round_to_nearest_where_the_crate_truncates() {
+        let mut state = 0x5eed_u64;
+        let mut bits = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            // A random magnitude from 1 to 32 bits, so small and large operands both occur.
+            let width = 1 + (state >> 59) as u32;
+            ((state >> 16) as u32 >> (32 - width)) as i32 * if state & 1 == 0 { 1 } else { -1 }
+        };
+        // Exact rational p / q rounded half away from zero, saturated.
+        let nearest = |p: i128, q: i128| {
+            let m = (2 * p.abs() + q.abs()) / (2 * q.abs());
+            let m = if (p < 0) != (q < 0) { -m } else { m };
+            m.clamp(i32::MIN as i128, i32::MAX as i128) as i32
+        };
+        let (mut crate_mul_lsb, mut crate_div_lsb) = (0.0f64, 0.0f64);
+        for _ in 0..200_000 {
+            let (a, b) = (bits(), bits());
+            let (x, y) = (Fixed::from_bits(a), Fixed::from_bits(b));
+            let p = a as i128 * b as i128;
+            // Ties round up (towards +inf) in `*`.
+            let up = ((p + (1 << 15)) >> 16).clamp(i32::MIN as i128, i32::MAX as i128) as i32;
+            assert_eq!((x * y).to_bits(), up, "{a} * {b}");
+            let c = x.0.saturating_mul(y.0).to_bits();
+            if !(c == i32::MAX || c == i32::MIN) {
+                let err = ((c as i128) << 16) - p; // in 2^-32
+                assert!((-(1 << 16)..=0).contains(&err), "crate {a} * {b}");
+                crate_mul_lsb = crate_mul_lsb.max(-err as f64 / 65536.0);
+            }
+            if b != 0 {
+                let n = (a as i128) << 16;
+                assert_eq!((x / y).to_bits(), nearest(n, b as i128), "{a} / {b}");
+                let c = x.0.saturating_div(y.0).to_bits();
+                if !(c == i32::MAX || c == i32::MIN) {
+                    // Towards zero: |c| <= |n / b| < |c| + 1.
+                    let exact = n as f64 / b as f64;
+                    let err = c as f64 - exact;
+                    assert!(err.abs() < 1.0 && err * exact <= 0.0, "crate {a} / {b}");
+                    crate_div_lsb = crate_div_lsb.max(err.abs());
+                }
+            }
+        }
+        // Ties and exact edges.
+        assert_eq!((fx(LSB) * fx(0.5)).to_bits(), 1);
+        assert_eq!((fx(-LSB) * fx(0.5)).to_bits(), 0);
+        assert_eq!((Fixed::from_bits(1) / fx(2.0)).to_bits(), 1);
+        assert_eq!((Fixed::from_bits(-1) / fx(2.0)).to_bits(), -1);
+        assert_eq!((Fixed::MIN / fx(-1.0)), Fixed::MAX);
+        assert_eq!((Fixed::MAX / Fixed::from_bits(1)), Fixed::MAX);
+        assert_eq!((Fixed::MIN / Fixed::from_bits(1)), Fixed::MIN);
+        // The crate's errors reach almost a whole LSB where Snell's stay within half of one.
+        assert!(crate_mul_lsb > 0.99 && crate_div_lsb > 0.99);
+    }
+
     #[test]
     fn wide_dot_and_norm_do_not_overflow() {
         let v = [fx(300.0), fx(400.0), fx(0.0)];
@@ -410,6 +502,27 @@ mod tests {
             [fx(200.0), fx(-200.0), fx(1.0)],
         );
         assert_eq!(d, Fixed::ZERO);
+    }
+
+    #[test]
+    fn discriminant_is_exact_below_one_lsb() {
+        let f = Fixed::from_bits;
+        // A ray nearly along a cone: a = 153, b = -43, c = -90 LSB. b^2 and a c are 0.03 and 0.2 LSB in
+        // Q16.16, b^2 - a c = 15619 LSB^2 exactly, its root 124.97 LSB.
+        assert_eq!(
+            Fixed::sqrt_discriminant(f(153), f(-43), f(-90)),
+            Some(f(124))
+        );
+        assert_eq!(Fixed::sqrt_discriminant(f(153), f(-43), f(90)), None);
+        assert_eq!(
+            Fixed::sqrt_discriminant(fx(1.0), fx(3.0), fx(-16.0)),
+            Some(fx(5.0))
+        );
+        // Out of range: saturates.
+        assert_eq!(
+            Fixed::sqrt_discriminant(Fixed::MIN, Fixed::MAX, Fixed::MAX),
+            Some(Fixed::MAX)
+        );
     }
 
     #[test]
