@@ -979,6 +979,23 @@ fn check_textures<R: Real>(scene: &Scene<'_, R>) -> Result<(), SceneError> {
 /// at full strength on the brightest material) and `W` the largest total weight of a material's children.
 fn analyse<R: Real>(scene: &Scene<'_, R>) -> (Features, R) {
     let mut f = Features::default();
+    // A shadow ray is scaled by the weight of each dielectric it enters, at most `MAX_CROSSINGS + 1` of
+    // them: with weights above 1 (unphysical, but not refused) the light reaching a point can exceed its
+    // intensity by up to `max(1, weight)^(MAX_CROSSINGS + 1)`.
+    let max_dielectric = scene
+        .materials
+        .iter()
+        .filter_map(|m| m.dielectric().map(|(w, _)| w))
+        .fold(R::ONE, R::max);
+    let mut shadow_gain = R::ONE;
+    if max_dielectric > R::ONE {
+        for _ in 0..=MAX_CROSSINGS {
+            shadow_gain *= max_dielectric;
+        }
+        if !shadow_gain.is_finite() || shadow_gain.is_saturated() {
+            shadow_gain = R::INFINITY;
+        }
+    }
     let mut light_sum = R::ZERO;
     for l in scene.lights {
         light_sum += l.intensity.max_channel();
@@ -1047,6 +1064,11 @@ fn analyse<R: Real>(scene: &Scene<'_, R>) -> (Features, R) {
         child = child.max(w);
     }
     f.nested_media = media > 1;
+    // The shadow gain over-estimates the ambient and background terms too; it is 1 unless a dielectric's
+    // weight exceeds 1.
+    if shadow_gain > R::ONE && direct > R::ZERO {
+        direct = direct * shadow_gain;
+    }
     // Geometric series, evaluated by repeated multiply-add so that W >= 1 stays finite for finite depth.
     let mut bound = R::ZERO;
     for _ in 0..=scene.settings.max_depth {
