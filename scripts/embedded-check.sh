@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Builds Snell's firmware (examples/firmware), runs it under QEMU, checks that every checksum equals the
-# host's render of the same scene in the same numeric type, measures flash, static RAM, peak stack and
-# instructions per pixel, and compares them with examples/firmware/budgets.txt: any that grows by more
-# than 10% fails. Budgets are instruction counts and bytes, never time.
+# host's render of the same scene in the same numeric type, checks that a deliberate stack overflow faults
+# (the stack guard), measures flash, static RAM, peak stack and instructions per pixel, and compares them
+# with examples/firmware/budgets.txt: any that grows by more than 10% fails. Budgets are instruction
+# counts and bytes, never time.
 #
 #   scripts/embedded-check.sh           check (what CI runs)
 #   scripts/embedded-check.sh --bless   write the measured values as the new budgets (review the diff)
@@ -104,6 +105,19 @@ for c in "${configs[@]}"; do
     echo "embedded-check: firmware $name reported a failure" >&2
     exit 1
   fi
+  # The stack guard: the same firmware, told to overflow its stack on purpose, must fault, report it and
+  # exit with a failure, with the static data (the arena, filled with a pattern first) intact.
+  ovf="$out/$name-overflow.log"
+  rc=0
+  # shellcheck disable=SC2086
+  timeout 60 qemu-system-arm $machine ${qemu_common/target=native/target=native,arg=snell-qemu,arg=stack-overflow-test} \
+    -kernel "$elf" </dev/null >"$ovf" 2>&1 || rc=$?
+  if [ "$rc" != 1 ] || ! grep -q "^snell: stack overflow: " "$ovf" || ! grep -q "^snell: stack-overflow-test: arena .* intact$" "$ovf"; then
+    cat "$ovf" >&2
+    echo "embedded-check: firmware $name: a stack overflow did not fault cleanly (exit code $rc)" >&2
+    exit 1
+  fi
+  echo "stack guard: $(grep "^snell: stack overflow: " "$ovf" | sed 's/^snell: //')"
   grep "^snell: scene=" "$log" | sed "s/^/$name /" >>"$reports"
   awk -v name="$name" '
     /^snell: scene=/ {

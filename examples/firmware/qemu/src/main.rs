@@ -1,7 +1,9 @@
 //! Snell on an emulated Cortex-M part. Each scene below is embedded as text, parsed on the device with the
 //! no_std parser into a static arena, rendered row by row through `snell-display` into a checksum
 //! display, and reported over semihosting with its checksums, statistics, instruction counts, peak stack
-//! and arena use. Exits with the semihosting exit code: 0 when every scene rendered.
+//! and arena use. Exits with the semihosting exit code: 0 when every scene rendered. A fault (a stack
+//! overflow among them: the stack lies below the statics, see `memory-*.x` and `fault.rs`) is reported
+//! and exits with 1.
 //!
 //! `cargo run --release --target thumbv6m-none-eabi` (QEMU micro:bit, Cortex-M0) or
 //! `--target thumbv7em-none-eabihf` (QEMU MPS2 AN386, Cortex-M4F); see docs/embedded.md.
@@ -18,6 +20,8 @@ use cortex_m_semihosting::{debug, hio};
 use embedded_graphics_core::pixelcolor::Rgb565;
 use snell_core::Real;
 use snell_firmware::{icount, render_scene, stack, Arena, RunError, SceneSpec};
+
+mod fault;
 
 /// The scenes, as in `examples/scenes/`; each machine renders some of them.
 #[allow(dead_code)]
@@ -188,7 +192,8 @@ fn main() -> ! {
         debug::exit(debug::EXIT_FAILURE);
         halt();
     };
-    let core = cortex_m::Peripherals::take().unwrap();
+    let mut core = cortex_m::Peripherals::take().unwrap();
+    fault::enable(&mut core.SCB, &mut core.MPU);
     icount::start(core.SYST);
     let ticks = icount::calibrate();
     // SAFETY: `main` runs once and nothing else names `ARENA`: this is its only reference.
@@ -202,6 +207,9 @@ fn main() -> ! {
         memory.len(),
         stack::size(),
     );
+    if fault::command_line_has("stack-overflow-test") {
+        fault::overflow_on_purpose(memory, &mut out);
+    }
     let mut failures = 0u32;
     for spec in machine::SCENES {
         // One line per numeric type compiled in.
