@@ -1067,7 +1067,7 @@ fn analyse<R: Real>(scene: &Scene<'_, R>) -> (Features, R) {
     // The shadow gain over-estimates the ambient and background terms too; it is 1 unless a dielectric's
     // weight exceeds 1.
     if shadow_gain > R::ONE && direct > R::ZERO {
-        direct = direct * shadow_gain;
+        direct *= shadow_gain;
     }
     // Geometric series, evaluated by repeated multiply-add so that W >= 1 stays finite for finite depth.
     let mut bound = R::ZERO;
