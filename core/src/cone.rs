@@ -1,7 +1,7 @@
 //! Open cones and cylinders (NFF's `c`): no end caps.
 
 use crate::ray::Ray;
-use crate::real::Real;
+use crate::real::{Real, RoundOff};
 use crate::shape::{Hit, ShapeError};
 use crate::vec3::Vec3;
 
@@ -115,7 +115,7 @@ impl<R: Real> Cone<R> {
     /// From far away the origin is first advanced along the ray to where a crossing can begin (see
     /// `Cone::advance`), so that the quadratic's terms stay within fixed point's range. A root is taken
     /// only when its error interval allows, as pbrt takes a quadric's roots: the coefficients carry
-    /// rounding errors (bounded by `Cone::coefficient_errors`), and for a ray nearly along the surface, or
+    /// rounding errors (bounded by `coefficient_errors`), and for a ray nearly along the surface, or
     /// from an origin within rounding of it, they can be as small as their errors, so that a root computed
     /// at a small positive `t` is the surface just left. The root's error bound (`root_error`) must leave
     /// `t > 0`, the height within `[0, height]` and the radius positive (the nappe); otherwise the other
@@ -187,23 +187,34 @@ impl<R: Real> Cone<R> {
             if r < R::ZERO {
                 continue;
             }
-            let e = *errors
-                .get_or_insert_with(|| self.coefficient_errors(ray.d, o, oa, da, op, dp, r_o));
             let f = |x: R| x.to_f64();
-            let Some(et) = root_error::<R>(f(t), over_a, [f(a), f(b), f(c)], f(q), f(s), e) else {
-                continue;
+            let e = *errors.get_or_insert_with(|| {
+                let v = |x: Vec3<R>| [f(x.x), f(x.y), f(x.z)];
+                coefficient_errors::<R>(&Solved {
+                    d: v(ray.d),
+                    o: v(o),
+                    axis: v(self.axis),
+                    op: v(op),
+                    dp: v(dp),
+                    oa: f(oa),
+                    da: f(da),
+                    r_o: f(r_o),
+                    k: f(k),
+                })
+            });
+            let root = Root {
+                t: f(t),
+                over_a,
+                abc: [f(a), f(b), f(c)],
+                q: f(q),
+                s: f(s),
+                da: f(da),
+                h: f(h),
+                r: f(r),
+                k: f(k),
+                height: f(self.height),
             };
-            // h = oa + da t and r = r0 + k h, with the errors of oa, da and t.
-            let (t64, h64, r64, da64, k64) = (f(t), f(h), f(r), f(da).abs(), f(k).abs());
-            let eh = e.oa
-                + da64 * et
-                + (t64 + et) * e.da
-                + R::round_off(1, da64 * t64)
-                + R::round_off(R::ADD_ROUNDINGS, h64.abs());
-            let er =
-                k64 * eh + R::round_off(1, k64 * h64.abs()) + R::round_off(R::ADD_ROUNDINGS, r64);
-            let (eh, er) = (eh * (1.0 + BOUND_ARITHMETIC), er * (1.0 + BOUND_ARITHMETIC));
-            if !(t64 > et && h64 > eh && h64 < f(self.height) - eh && r64 > er) {
+            if !root_is_clear::<R>(&e, &root) {
                 continue;
             }
             let mut hit = self.hit_at(ray, t, h, r, op + dp * t);
@@ -278,98 +289,6 @@ impl<R: Real> Cone<R> {
         Some(ts)
     }
 
-    /// Bounds on the absolute errors of the coefficients `a`, `b`, `c` that [`Cone::intersect`] computes,
-    /// and of `oa` and `da`, against the same formulas evaluated exactly on the stored ray and cone.
-    /// Evaluated in `f64`, which holds fixed point's and `f32`'s values exactly and whose own rounding is
-    /// covered by a relative `64 eps` (fewer than 64 operations per bound). `G(n, m)` is
-    /// [`Real::round_off`]: `n` roundings of values of size `m`; a sum or difference counts `A`, a dot
-    /// product `D`, a product one ([`Real::ADD_ROUNDINGS`], [`Real::DOT_ROUNDINGS`]). Step by step, with
-    /// `l(v) = |v|_1`, `m(v) = |v|_max`, `e_v` the bound for each component of `v`:
-    ///
-    /// - `o = ray.o - base` (or the advanced origin): `e_o = G(A, m(o))`;
-    /// - `oa = o . axis`: `l(axis) e_o + G(D, l(axis) m(o))`; `da = d . axis`: `G(D, sum |d_i axis_i|)`;
-    /// - `op = o - axis oa`: `e_o + m(axis) e_oa + G(1, m(axis) |oa|) + G(A, m(op))`; `dp = d - axis da`:
-    ///   `m(axis) e_da + G(1, m(axis) |da|) + G(A, m(dp))`;
-    /// - `r_o = r0 + k oa`: `|k| e_oa + G(1, |k oa|) + G(A, |r_o|)`;
-    /// - a product `x y` of computed values with errors `e_x`, `e_y` is off by `|x| e_y + |y| e_x + e_x
-    ///   e_y` plus its rounding, a square or a dot product with itself by `e_x (2 |x| + e_x)` per
-    ///   component;
-    /// - `c = op . op - r_o r_o`: `e_op (2 l(op) + 3 e_op) + e_ro (2 |r_o| + e_ro) + G(D, |op|^2) + G(1,
-    ///   r_o^2) + G(A, |op|^2 + r_o^2)`;
-    /// - `b = op . dp - (k da) r_o`: `l(dp) e_op + l(op) e_dp + 3 e_op e_dp`, then `|k da| e_ro + |r_o|
-    ///   e_kd + e_kd e_ro` with `e_kd = |k| e_da + G(1, |k da|)`, and the roundings `G(D, sum |op_i dp_i|)
-    ///   + G(1, |k da r_o|) + G(A, |op . dp| + |k da r_o|)`;
-    /// - `a = dp . dp - ((k k) da) da`: `e_dp (2 l(dp) + 3 e_dp) + G(D, |dp|^2)`, the chain's errors one
-    ///   product at a time, and `G(A, |dp|^2 + k^2 da^2)`.
-    #[allow(clippy::too_many_arguments)]
-    fn coefficient_errors(
-        &self,
-        d: Vec3<R>,
-        o: Vec3<R>,
-        oa: R,
-        da: R,
-        op: Vec3<R>,
-        dp: Vec3<R>,
-        r_o: R,
-    ) -> CoefficientErrors {
-        let g = R::round_off;
-        let (add, dot) = (R::ADD_ROUNDINGS, R::DOT_ROUNDINGS);
-        let v = |x: Vec3<R>| [x.x.to_f64(), x.y.to_f64(), x.z.to_f64()];
-        let l = |x: [f64; 3]| x[0].abs() + x[1].abs() + x[2].abs();
-        let m = |x: [f64; 3]| x[0].abs().max(x[1].abs()).max(x[2].abs());
-        let dot_abs = |x: [f64; 3], y: [f64; 3]| {
-            x[0].abs() * y[0].abs() + x[1].abs() * y[1].abs() + x[2].abs() * y[2].abs()
-        };
-        let (d, o, op, dp, axis) = (v(d), v(o), v(op), v(dp), v(self.axis));
-        let (oa, da, r_o, k) = (
-            oa.to_f64().abs(),
-            da.to_f64().abs(),
-            r_o.to_f64().abs(),
-            self.slope.to_f64().abs(),
-        );
-        let (la, ma) = (l(axis), m(axis));
-        let e_o = g(add, m(o));
-        let e_oa = la * e_o + g(dot, la * m(o));
-        let e_da = g(dot, dot_abs(d, axis));
-        let e_op = e_o + ma * e_oa + g(1, ma * oa) + g(add, m(op));
-        let e_dp = ma * e_da + g(1, ma * da) + g(add, m(dp));
-        let e_ro = k * e_oa + g(1, k * oa) + g(add, r_o);
-        let (lop, ldp) = (l(op), l(dp));
-        let (opsq, dpsq) = (dot_abs(op, op), dot_abs(dp, dp));
-        let ec = e_op * (2.0 * lop + 3.0 * e_op)
-            + e_ro * (2.0 * r_o + e_ro)
-            + g(dot, opsq)
-            + g(1, r_o * r_o)
-            + g(add, opsq + r_o * r_o);
-        let kd = k * da;
-        let e_kd = k * e_da + g(1, kd);
-        let opdp = dot_abs(op, dp);
-        let eb = ldp * e_op
-            + lop * e_dp
-            + 3.0 * e_op * e_dp
-            + kd * e_ro
-            + r_o * e_kd
-            + e_kd * e_ro
-            + g(dot, opdp)
-            + g(1, kd * r_o)
-            + g(add, opdp + kd * r_o);
-        // ((k k) da) da, one product at a time.
-        let kk = k * k;
-        let e_kk = g(1, kk);
-        let e_kkd = kk * e_da + da * e_kk + e_kk * e_da + g(1, kk * da);
-        let e_kkdd = kk * da * e_da + da * e_kkd + e_kkd * e_da + g(1, kk * da * da);
-        let ea =
-            e_dp * (2.0 * ldp + 3.0 * e_dp) + g(dot, dpsq) + e_kkdd + g(add, dpsq + kk * da * da);
-        let margin = 1.0 + BOUND_ARITHMETIC;
-        CoefficientErrors {
-            a: ea * margin,
-            b: eb * margin,
-            c: ec * margin,
-            oa: e_oa * margin,
-            da: e_da * margin,
-        }
-    }
-
     fn hit_at(&self, _ray: &Ray<R>, t: R, h: R, r: R, w: Vec3<R>) -> Hit<R> {
         // Re-project onto the surface: the radial part, cleared of what rounding leaked along the axis,
         // scaled to the radius at this height.
@@ -413,12 +332,104 @@ impl<R: Real> Cone<R> {
     }
 }
 
+/// What `Cone::intersect` computed before solving, in `f64`, for its error bounds.
+struct Solved {
+    d: [f64; 3],
+    o: [f64; 3],
+    axis: [f64; 3],
+    op: [f64; 3],
+    dp: [f64; 3],
+    oa: f64,
+    da: f64,
+    r_o: f64,
+    k: f64,
+}
+
+/// Bounds on the absolute errors of the coefficients `a`, `b`, `c` that [`Cone::intersect`] computes,
+/// and of `oa` and `da`, against the same formulas evaluated exactly on the stored ray and cone.
+/// Evaluated in `f64`, which holds fixed point's and `f32`'s values exactly and whose own rounding is
+/// covered by a relative `64 eps` (fewer than 64 operations per bound). `G(n, m)` is
+/// [`RoundOff::bound`] (`Real::ROUND_OFF`): `n` roundings of values of size `m`; a sum or difference
+/// counts `A`, a dot product `D`, a product one. Step by step, with
+/// `l(v) = |v|_1`, `m(v) = |v|_max`, `e_v` the bound for each component of `v`:
+///
+/// - `o = ray.o - base` (or the advanced origin): `e_o = G(A, m(o))`;
+/// - `oa = o . axis`: `l(axis) e_o + G(D, l(axis) m(o))`; `da = d . axis`: `G(D, sum |d_i axis_i|)`;
+/// - `op = o - axis oa`: `e_o + m(axis) e_oa + G(1, m(axis) |oa|) + G(A, m(op))`; `dp = d - axis da`:
+///   `m(axis) e_da + G(1, m(axis) |da|) + G(A, m(dp))`;
+/// - `r_o = r0 + k oa`: `|k| e_oa + G(1, |k oa|) + G(A, |r_o|)`;
+/// - a product `x y` of computed values with errors `e_x`, `e_y` is off by `|x| e_y + |y| e_x + e_x
+///   e_y` plus its rounding, a square or a dot product with itself by `e_x (2 |x| + e_x)` per
+///   component;
+/// - `c = op . op - r_o r_o`: `e_op (2 l(op) + 3 e_op) + e_ro (2 |r_o| + e_ro) + G(D, |op|^2) + G(1,
+///   r_o^2) + G(A, |op|^2 + r_o^2)`;
+/// - `b = op . dp - (k da) r_o`: `l(dp) e_op + l(op) e_dp + 3 e_op e_dp`, then `|k da| e_ro + |r_o|
+///   e_kd + e_kd e_ro` with `e_kd = |k| e_da + G(1, |k da|)`, and the roundings `G(D, sum |op_i dp_i|)
+///   + G(1, |k da r_o|) + G(A, |op . dp| + |k da r_o|)`;
+/// - `a = dp . dp - ((k k) da) da`: `e_dp (2 l(dp) + 3 e_dp) + G(D, |dp|^2)`, the chain's errors one
+///   product at a time, and `G(A, |dp|^2 + k^2 da^2)`.
+// Out of line: the hot path of a miss never gets here. Generic only for the rounding model, which then
+// folds into constants.
+#[inline(never)]
+fn coefficient_errors<R: Real>(x: &Solved) -> CoefficientErrors {
+    let model = R::ROUND_OFF;
+    let g = |n, m| model.bound(n, m);
+    let (add, dot) = (model.add, model.dot);
+    let l = |x: [f64; 3]| x[0].abs() + x[1].abs() + x[2].abs();
+    let m = |x: [f64; 3]| x[0].abs().max(x[1].abs()).max(x[2].abs());
+    let dot_abs = |x: [f64; 3], y: [f64; 3]| {
+        x[0].abs() * y[0].abs() + x[1].abs() * y[1].abs() + x[2].abs() * y[2].abs()
+    };
+    let (d, o, op, dp, axis) = (x.d, x.o, x.op, x.dp, x.axis);
+    let (oa, da, r_o, k) = (x.oa.abs(), x.da.abs(), x.r_o.abs(), x.k.abs());
+    let (la, ma) = (l(axis), m(axis));
+    let e_o = g(add, m(o));
+    let e_oa = la * e_o + g(dot, la * m(o));
+    let e_da = g(dot, dot_abs(d, axis));
+    let e_op = e_o + ma * e_oa + g(1, ma * oa) + g(add, m(op));
+    let e_dp = ma * e_da + g(1, ma * da) + g(add, m(dp));
+    let e_ro = k * e_oa + g(1, k * oa) + g(add, r_o);
+    let (lop, ldp) = (l(op), l(dp));
+    let (opsq, dpsq) = (dot_abs(op, op), dot_abs(dp, dp));
+    let ec = e_op * (2.0 * lop + 3.0 * e_op)
+        + e_ro * (2.0 * r_o + e_ro)
+        + g(dot, opsq)
+        + g(1, r_o * r_o)
+        + g(add, opsq + r_o * r_o);
+    let kd = k * da;
+    let e_kd = k * e_da + g(1, kd);
+    let opdp = dot_abs(op, dp);
+    let eb = ldp * e_op
+        + lop * e_dp
+        + 3.0 * e_op * e_dp
+        + kd * e_ro
+        + r_o * e_kd
+        + e_kd * e_ro
+        + g(dot, opdp)
+        + g(1, kd * r_o)
+        + g(add, opdp + kd * r_o);
+    // ((k k) da) da, one product at a time.
+    let kk = k * k;
+    let e_kk = g(1, kk);
+    let e_kkd = kk * e_da + da * e_kk + e_kk * e_da + g(1, kk * da);
+    let e_kkdd = kk * da * e_da + da * e_kkd + e_kkd * e_da + g(1, kk * da * da);
+    let ea = e_dp * (2.0 * ldp + 3.0 * e_dp) + g(dot, dpsq) + e_kkdd + g(add, dpsq + kk * da * da);
+    let margin = 1.0 + BOUND_ARITHMETIC;
+    CoefficientErrors {
+        a: ea * margin,
+        b: eb * margin,
+        c: ec * margin,
+        oa: e_oa * margin,
+        da: e_da * margin,
+    }
+}
+
 /// The relative rounding of the `f64` evaluation of an error bound: fewer than 64 operations, each off
 /// by at most half an `f64` ULP.
 const BOUND_ARITHMETIC: f64 = 64.0 * f64::EPSILON;
 
 /// Bounds on the absolute errors of a cone's quadratic coefficients and of `oa`, `da` (from
-/// `Cone::coefficient_errors`), in `f64`.
+/// `coefficient_errors`), in `f64`.
 #[derive(Clone, Copy, Debug)]
 struct CoefficientErrors {
     a: f64,
@@ -431,7 +442,7 @@ struct CoefficientErrors {
 /// A bound on the error of the root `t` of `a t^2 + 2 b t + c = 0` computed as `q / a` (`over_a`) or
 /// `c / q`, with `q = -(b + sign(b) s)` and `s = sqrt(b^2 - a c)` (`s = 0` with `q = -2 b` when `a = 0`),
 /// should the exact root exist, or `None` when `q` or the divisor might be zero. Interval arithmetic as
-/// pbrt's `Interval` (`G`, `A` as in `Cone::coefficient_errors`), in `f64`:
+/// pbrt's `Interval` (`G`, `A` as in `coefficient_errors`), in `f64`:
 ///
 /// - `|disc* - disc| <= E = 2 |b| e_b + e_b^2 + |a| e_c + |c| e_a + e_a e_c`, plus the rounding of
 ///   `b^2 - a c`, `G(3, b^2 + |a c|)` for floats (fixed point forms it exactly: `G(3 A, ..)` is 0); the
@@ -444,15 +455,16 @@ struct CoefficientErrors {
 /// - `e_q = e_b + e_s + G(A, |q|)`, and `|q| > e_q`;
 /// - `|c* / q* - c / q| <= (|t| e_q + e_c) / (|q| - e_q)`, `|q* / a* - q / a| <= (|t| e_a + e_q) /
 ///   (|a| - e_a)` with `|a| > e_a`, each plus the division's `G(1, |t|)`.
-fn root_error<R: Real>(
+fn root_error(
+    model: RoundOff,
     t: f64,
     over_a: bool,
     [a, b, c]: [f64; 3],
     q: f64,
     s: f64,
-    e: CoefficientErrors,
+    e: &CoefficientErrors,
 ) -> Option<f64> {
-    let g = R::round_off;
+    let g = |n, m| model.bound(n, m);
     let (a, b, c, q, t) = (a.abs(), b.abs(), c.abs(), q.abs(), t.abs());
     let e_q = if a == 0.0 {
         // a == 0: q = -2 b, exact but for b's error.
@@ -463,15 +475,15 @@ fn root_error<R: Real>(
             + a * e.c
             + c * e.a
             + e.a * e.c
-            // Two products and a difference in floats; exact in fixed point (`ADD_ROUNDINGS` 0).
-            + g(3 * R::ADD_ROUNDINGS, b * b + a * c);
+            // Two products and a difference in floats; exact in fixed point (`add` 0).
+            + g(3 * model.add, b * b + a * c);
         // The computed root is within G(2, s) of the computed discriminant's; the exact one lies in
         // [sqrt(max((s - G(2, s))^2 - E, 0)), sqrt((s + G(2, s))^2 + E)] if it exists.
         let (s_lo, s_hi) = ((s - g(2, s)).max(0.0), s + g(2, s));
         let lo = crate::math::sqrt((s_lo * s_lo - big_e).max(0.0));
         let hi = crate::math::sqrt(s_hi * s_hi + big_e);
         let e_s = (s - lo).max(hi - s);
-        e.b + e_s + g(R::ADD_ROUNDINGS, q)
+        e.b + e_s + g(model.add, q)
     };
     if !(q > e_q) {
         return None;
@@ -485,6 +497,37 @@ fn root_error<R: Real>(
         (t * e_q + e.c) / (q - e_q)
     };
     Some((et + g(1, t)) * (1.0 + BOUND_ARITHMETIC))
+}
+
+/// A root found in range, with what `Cone::intersect` computed from it, in `f64`.
+struct Root {
+    t: f64,
+    over_a: bool,
+    abc: [f64; 3],
+    q: f64,
+    s: f64,
+    da: f64,
+    h: f64,
+    r: f64,
+    k: f64,
+    height: f64,
+}
+
+/// True when `root` is a crossing for certain: its error interval (`root_error`) is clear of `t = 0`,
+/// and the height `h = oa + da t` and the radius `r = r0 + k h` there, with their errors, are inside
+/// `(0, height)` and positive.
+#[inline(never)]
+fn root_is_clear<R: Real>(e: &CoefficientErrors, x: &Root) -> bool {
+    let model = R::ROUND_OFF;
+    let g = |n, m| model.bound(n, m);
+    let Some(et) = root_error(model, x.t, x.over_a, x.abc, x.q, x.s, e) else {
+        return false;
+    };
+    let (da, k) = (x.da.abs(), x.k.abs());
+    let eh = (e.oa + da * et + (x.t + et) * e.da + g(1, da * x.t) + g(model.add, x.h.abs()))
+        * (1.0 + BOUND_ARITHMETIC);
+    let er = (k * eh + g(1, k * x.h.abs()) + g(model.add, x.r)) * (1.0 + BOUND_ARITHMETIC);
+    x.t > et && x.h > eh && x.h < x.height - eh && x.r > er
 }
 
 #[cfg(test)]

@@ -28,7 +28,7 @@ use core::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
 
 use fixed::types::I16F16;
 
-use crate::real::{Limits, Real};
+use crate::real::{Limits, Real, RoundOff};
 
 /// A Q16.16 fixed-point number.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -203,8 +203,13 @@ impl Real for Fixed {
     const HALF: Self = Fixed::from_bits(ONE_BITS / 2);
     const INFINITY: Self = Fixed::MAX;
     const NAME: &'static str = "fixed";
-    const ADD_ROUNDINGS: u32 = 0;
-    const DOT_ROUNDINGS: u32 = 1;
+    // Products, quotients and dot products round to nearest, half an LSB each; sums are exact.
+    const ROUND_OFF: RoundOff = RoundOff {
+        relative: 0.0,
+        absolute: 0.5 / ONE_BITS as f64,
+        add: 0,
+        dot: 1,
+    };
     const LIMITS: Option<Limits> = Some(Limits {
         max_coordinate: 1000.0,
         max_radius: 90.0,
@@ -220,7 +225,8 @@ impl Real for Fixed {
     }
     #[inline]
     fn to_f64(self) -> f64 {
-        self.0.to_num::<f64>()
+        // Exact, as the crate's `to_num` is, in one integer conversion and a multiply by 2^-16.
+        self.to_bits() as f64 * (1.0 / ONE_BITS as f64)
     }
     #[inline]
     fn to_f32(self) -> f32 {
@@ -307,11 +313,6 @@ impl Real for Fixed {
     #[inline(always)]
     fn next_down(self) -> Self {
         self - Self::LSB
-    }
-    #[inline]
-    fn round_off(n: u32, _magnitude: f64) -> f64 {
-        // Products, quotients and dot products round to nearest: half an LSB each.
-        n as f64 * (0.5 / ONE_BITS as f64)
     }
     #[inline]
     fn rounding_error(n: u32, magnitude: Self) -> Self {

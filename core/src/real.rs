@@ -30,6 +30,33 @@ pub struct Limits {
     pub min_feature: f64,
 }
 
+/// How a numeric type's arithmetic rounds, as [`Real::ROUND_OFF`]: `bound(n, m)` bounds the error of `n`
+/// operations on values of size `m`. Floats: `gamma(n) m` (as [`Real::rounding_error`]), a sum counting
+/// one rounding and a three-term dot product three (pbrt's `gamma(3)`). Fixed point: half an LSB per
+/// rounded product, quotient or dot product whatever the magnitude, sums exact, a dot product one
+/// rounding ([`Real::rounding_error`] adds an LSB per rounding and one per unit of magnitude, for the
+/// quantised unit directions that hit-point bounds have to allow for).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RoundOff {
+    /// Unit roundoff `u` of relative rounding (0 for fixed point).
+    pub relative: f64,
+    /// Absolute rounding per operation (0 for floats).
+    pub absolute: f64,
+    /// Roundings a sum or difference counts for.
+    pub add: u32,
+    /// Roundings a three-term dot product ([`Real::dot3`]) counts for.
+    pub dot: u32,
+}
+
+impl RoundOff {
+    /// A bound on the error of `n` operations on values of size `magnitude`.
+    #[inline]
+    pub fn bound(self, n: u32, magnitude: f64) -> f64 {
+        let nu = n as f64 * self.relative;
+        nu / (1.0 - nu) * magnitude + n as f64 * self.absolute
+    }
+}
+
 /// A real-number type the tracer can run on (`f32`, `f64`; fixed point later).
 ///
 /// The trait is sealed: its error model ([`Real::rounding_error`]) is part of the tracer's robustness
@@ -155,20 +182,9 @@ pub trait Real:
     /// For floats this is pbrt's `gamma(n) * magnitude` with `gamma(n) = n u / (1 - n u)` and `u` the unit
     /// roundoff (half an ULP of 1). Shapes build their hit-point error bounds from it.
     fn rounding_error(n: u32, magnitude: Self) -> Self;
-    /// An upper bound, in `f64`, on the rounding error of `n` operations as this type performs them on
-    /// values of size `magnitude`, for error analyses that carry their inputs' errors themselves and are
-    /// evaluated in `f64` (the cone's root bounds): for floats `gamma(n) magnitude`, as
-    /// [`Real::rounding_error`]; in fixed point half an LSB per rounded product, quotient or dot product,
-    /// whatever the magnitude ([`Real::rounding_error`] adds an LSB per rounding and one per unit of
-    /// magnitude, for the quantised unit directions that hit-point bounds have to allow for).
-    fn round_off(n: u32, magnitude: f64) -> f64;
-    /// The roundings a sum or difference counts for in [`Real::round_off`]: one for floats; none in fixed
-    /// point, where it is exact (short of saturation, which the working range excludes).
-    const ADD_ROUNDINGS: u32 = 1;
-    /// The roundings a three-term dot product ([`Real::dot3`]) counts for in [`Real::round_off`]: three for
-    /// floats (pbrt's `gamma(3)` for a sum of three products); fixed point accumulates in 64 bits and
-    /// rounds once.
-    const DOT_ROUNDINGS: u32 = 3;
+    /// How this type's arithmetic rounds, for error analyses that carry their inputs' errors themselves
+    /// and are evaluated in `f64` (the cone's root bounds); see [`RoundOff`].
+    const ROUND_OFF: RoundOff;
 
     /// The smaller of two values (NaN-free inputs assumed; returns `other` if `self` is NaN).
     #[inline(always)]
@@ -276,11 +292,12 @@ macro_rules! float_real {
             fn next_down(self) -> Self {
                 <$t>::next_down(self)
             }
-            #[inline]
-            fn round_off(n: u32, magnitude: f64) -> f64 {
-                let nu = n as f64 * (<$t>::EPSILON as f64 * 0.5);
-                nu / (1.0 - nu) * magnitude
-            }
+            const ROUND_OFF: RoundOff = RoundOff {
+                relative: <$t>::EPSILON as f64 * 0.5,
+                absolute: 0.0,
+                add: 1,
+                dot: 3,
+            };
             #[inline(always)]
             fn rounding_error(n: u32, magnitude: Self) -> Self {
                 let nu = n as $t * (<$t>::EPSILON * 0.5);
