@@ -225,8 +225,7 @@ impl Real for Fixed {
     }
     #[inline]
     fn to_f64(self) -> f64 {
-        // Exact, as the crate's `to_num` is, in one integer conversion and a multiply by 2^-16.
-        self.to_bits() as f64 * (1.0 / ONE_BITS as f64)
+        self.0.to_num::<f64>()
     }
     #[inline]
     fn to_f32(self) -> f32 {

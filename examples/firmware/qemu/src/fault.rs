@@ -58,7 +58,7 @@ const PATTERN: u8 = 0xA5;
 
 /// The MPU's no-access window below RAM on the Cortex-M4F: 32 MiB ending at 0x20000000, where the stack
 /// ends. The boundary alone is not enough there: QEMU's MPS2 (like some parts) has memory below RAM, and
-/// an overflow would write into it unchecked (it did, 85 MiB deep, before this window).
+/// an overflow would write into it unchecked (it did, 82 MiB deep, before this window).
 #[cfg(machine = "mps2_an386")]
 const GUARD_BASE: u32 = 0x1E00_0000;
 #[cfg(machine = "mps2_an386")]
