@@ -187,7 +187,7 @@ impl<R: Real> Cone<R> {
             if r < R::ZERO {
                 continue;
             }
-            let f = |x: R| x.to_f64();
+            let f = f64_of::<R>;
             let e = *errors.get_or_insert_with(|| {
                 let v = |x: Vec3<R>| [f(x.x), f(x.y), f(x.z)];
                 coefficient_errors::<R>(&Solved {
@@ -330,6 +330,13 @@ impl<R: Real> Cone<R> {
             p_error,
         }
     }
+}
+
+/// `x.to_f64()` out of line: the bounds convert some twenty values per candidate root, and fixed
+/// point's conversion is long when inlined (flash is what the Cortex-M0 firmware runs short of).
+#[inline(never)]
+fn f64_of<R: Real>(x: R) -> f64 {
+    x.to_f64()
 }
 
 /// What `Cone::intersect` computed before solving, in `f64`, for its error bounds.
