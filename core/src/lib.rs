@@ -45,6 +45,7 @@ pub mod pool;
 pub mod ray;
 pub mod real;
 pub mod scene;
+mod setup;
 pub mod shape;
 pub mod texture;
 pub mod trace;

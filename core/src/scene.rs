@@ -4,6 +4,7 @@ use crate::material::Material;
 use crate::optics::FresnelModel;
 use crate::ray::Ray;
 use crate::real::{tan_f64, Real};
+use crate::setup;
 use crate::shape::Shape;
 use crate::texture::{Texture, TriangleUv};
 use crate::vec3::{Rgb, Vec3};
@@ -117,12 +118,10 @@ impl<R: Real> Camera<R> {
             return Err(CameraError::EmptyImage);
         }
         // Set-up in f64: it runs once per image.
-        let eye = Vec3::<f64>::from_f64(self.eye.to_f64());
-        let at = Vec3::<f64>::from_f64(self.look_at.to_f64());
-        let up = Vec3::<f64>::from_f64(self.up.to_f64());
-        let fwd = (at - eye).try_normalize().ok_or(CameraError::NoDirection)?;
-        let right = fwd.cross(up).try_normalize().ok_or(CameraError::BadUp)?;
-        let up = right.cross(fwd);
+        let (eye, at, up) = (self.eye.to_f64(), self.look_at.to_f64(), self.up.to_f64());
+        let fwd = setup::try_normalize(setup::sub(at, eye)).ok_or(CameraError::NoDirection)?;
+        let right = setup::try_normalize(setup::cross(fwd, up)).ok_or(CameraError::BadUp)?;
+        let up = setup::cross(right, fwd);
         let (w, h) = (width as f64, height as f64);
         let (sx, sy, den_x, den_y) = match self.fov {
             FieldOfView::Vertical(deg) => {
@@ -146,12 +145,11 @@ impl<R: Real> Camera<R> {
         if !(sx.is_finite() && sy.is_finite()) {
             return Err(CameraError::BadFov);
         }
-        let cvt = |v: Vec3<f64>| Vec3::<R>::from_f64(v.to_f64());
         Ok(CameraRays {
             eye: self.eye,
-            fwd: cvt(fwd),
-            right: cvt(right * sx),
-            up: cvt(up * sy),
+            fwd: Vec3::from_f64(fwd),
+            right: Vec3::from_f64(setup::scale(right, sx)),
+            up: Vec3::from_f64(setup::scale(up, sy)),
             off_x: R::from_u32(width - 1),
             off_y: R::from_u32(height - 1),
             den_x: R::from_u32(den_x),

@@ -10,6 +10,7 @@
 pub use crate::cone::Cone;
 use crate::ray::Ray;
 use crate::real::Real;
+use crate::setup;
 use crate::vec3::Vec3;
 
 /// What a ray hit: distance, point, outward geometric normal, surface coordinates and the point's
@@ -210,21 +211,21 @@ impl<R: Real> Shape<R> {
         let v = finite3(v)?;
         // Set-up in f64, once per shape: the normal and the duals involve |U x V|^2, a fourth power of the
         // size, which would lose all precision in fixed point for small shapes.
-        let (u64, v64) = (
-            Vec3::<f64>::from_f64(u.to_f64()),
-            Vec3::<f64>::from_f64(v.to_f64()),
-        );
-        let n = u64.cross(v64);
-        let nn = n.length_squared();
+        let (u64, v64) = (u.to_f64(), v.to_f64());
+        let n = setup::cross(u64, v64);
+        let nn = setup::dot(n, n);
         if nn <= 0.0 || !nn.is_finite() {
             return Err(ShapeError::Degenerate);
         }
         let inv = 1.0 / nn;
-        let dual_u = v64.cross(n) * inv;
-        let dual_v = n.cross(u64) * inv;
-        let normal = n.try_normalize().ok_or(ShapeError::Degenerate)?;
-        let cvt = |w: Vec3<f64>| Vec3::<R>::from_f64(w.to_f64());
-        let (normal, dual_u, dual_v) = (cvt(normal), cvt(dual_u), cvt(dual_v));
+        let dual_u = setup::scale(setup::cross(v64, n), inv);
+        let dual_v = setup::scale(setup::cross(n, u64), inv);
+        let normal = setup::try_normalize(n).ok_or(ShapeError::Degenerate)?;
+        let (normal, dual_u, dual_v) = (
+            Vec3::<R>::from_f64(normal),
+            Vec3::<R>::from_f64(dual_u),
+            Vec3::<R>::from_f64(dual_v),
+        );
         let saturated = |w: Vec3<R>| w.x.is_saturated() || w.y.is_saturated() || w.z.is_saturated();
         if !(dual_u.is_finite() && dual_v.is_finite()) || saturated(dual_u) || saturated(dual_v) {
             return Err(ShapeError::Degenerate);
