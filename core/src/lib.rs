@@ -1,8 +1,8 @@
 //! # snell-core
 //!
 //! A Whitted-style ray tracer for physically correct transparency, written once over a numeric type
-//! ([`Real`]: `f32`, `f64`), with no heap, no `alloc` and no recursion, so that it runs on microcontrollers
-//! as well as desktops.
+//! ([`Real`]: `f32`, `f64`, Q16.16 fixed point), with no heap, no `alloc` and no recursion, so that it runs
+//! on microcontrollers as well as desktops.
 //!
 //! The layers, each handing a small value to the next (after pbrt-v4):
 //! [`Shape`] -> [`Hit`] (point, normal, uv, error bound) -> [`Material`] lobes -> [`optics`]
@@ -25,6 +25,18 @@
 //! let c = renderer.trace(rays.ray(4, 4), &mut stats, &mut NoObserver);
 //! assert!(c.r > 0.0 && stats.shadow_rays == 1);
 //! ```
+//!
+//! # Features
+//! All on by default; a product turns off what it does not use (`default-features = false`), and that
+//! code is then not linked (`docs/embedded.md` measures each):
+//! - `textures`: solid textures and noise, texture bindings, selections;
+//! - `image-textures` (needs `textures`): image textures;
+//! - `dielectrics`: refraction, Fresnel, nested media, absorption;
+//! - `bvh`: `Bvh` and `Renderer::with_bvh`;
+//! - `fixed`, `f64`: those numeric types (`f32` is always there).
+//!
+//! A scene that needs a feature this build lacks is refused by [`Renderer::new`] with
+//! [`SceneError::Disabled`] naming the [`BuildFeature`], never rendered without it.
 #![no_std]
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
@@ -32,8 +44,11 @@
 // non-finite data takes the safe branch.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+#[cfg(feature = "bvh")]
 pub mod bvh;
 pub mod cone;
+pub mod feature;
+#[cfg(feature = "fixed")]
 pub mod fixed;
 pub mod material;
 mod math;
@@ -51,7 +66,10 @@ pub mod texture;
 pub mod trace;
 pub mod vec3;
 
+#[cfg(feature = "bvh")]
 pub use bvh::{Bvh, BvhError, BvhNode};
+pub use feature::BuildFeature;
+#[cfg(feature = "fixed")]
 pub use fixed::Fixed;
 pub use material::{
     BindError, Component, Dielectric, Lobe, Material, MaterialError, Select, TextureBinding,

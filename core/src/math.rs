@@ -1,7 +1,9 @@
 //! The one place that chooses the math backend (after glam's `f32/math.rs`).
 //!
 //! `core` has no `sqrt`, `exp` or `powf` for floats on stable Rust in `no_std`, so every float function
-//! the tracer needs goes through `libm` here. Nothing else in the crate calls `libm` directly.
+//! the tracer needs goes through `libm` here. Nothing else in the crate calls `libm` directly. The `f64`
+//! functions that only `f64` as a numeric type needs come with its feature, `f64`; `sqrt`, `tan`, `atan2`
+//! and `sin_cos` serve set-up code of every numeric type.
 
 #[inline(always)]
 pub(crate) fn sqrtf(x: f32) -> f32 {
@@ -15,6 +17,7 @@ pub(crate) fn sqrt(x: f64) -> f64 {
 pub(crate) fn expf(x: f32) -> f32 {
     libm::expf(x)
 }
+#[cfg(feature = "f64")]
 #[inline(always)]
 pub(crate) fn exp(x: f64) -> f64 {
     libm::exp(x)
@@ -23,6 +26,7 @@ pub(crate) fn exp(x: f64) -> f64 {
 pub(crate) fn logf(x: f32) -> f32 {
     libm::logf(x)
 }
+#[cfg(feature = "f64")]
 #[inline(always)]
 pub(crate) fn log(x: f64) -> f64 {
     libm::log(x)
@@ -31,6 +35,7 @@ pub(crate) fn log(x: f64) -> f64 {
 pub(crate) fn powf(x: f32, y: f32) -> f32 {
     libm::powf(x, y)
 }
+#[cfg(feature = "f64")]
 #[inline(always)]
 pub(crate) fn pow(x: f64, y: f64) -> f64 {
     libm::pow(x, y)
@@ -39,6 +44,7 @@ pub(crate) fn pow(x: f64, y: f64) -> f64 {
 pub(crate) fn floorf(x: f32) -> f32 {
     libm::floorf(x)
 }
+#[cfg(feature = "f64")]
 #[inline(always)]
 pub(crate) fn floor(x: f64) -> f64 {
     libm::floor(x)
@@ -66,6 +72,7 @@ impl Atan2 for f32 {
         libm::atan2f(y, x)
     }
 }
+#[cfg(feature = "f64")]
 impl Atan2 for f64 {
     #[inline(always)]
     fn atan2(y: f64, x: f64) -> f64 {

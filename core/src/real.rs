@@ -1,4 +1,5 @@
-//! The numeric type of the tracer: one sealed trait, implemented for `f32` and `f64`.
+//! The numeric type of the tracer: one sealed trait, implemented for `f32`, for `f64` (feature `f64`) and
+//! for Q16.16 fixed point (`Fixed`, feature `fixed`).
 //!
 //! Every arithmetic operation the tracer performs goes through [`Real`]: the operators, square root,
 //! reciprocal, `exp`/`ln` for absorption, powers for highlights, constants, comparisons and the rounding-error
@@ -14,7 +15,9 @@ mod private {
     /// Seals [`super::Real`]: only this crate decides which numeric types the tracer supports.
     pub trait Sealed {}
     impl Sealed for f32 {}
+    #[cfg(feature = "f64")]
     impl Sealed for f64 {}
+    #[cfg(feature = "fixed")]
     impl Sealed for crate::fixed::Fixed {}
 }
 
@@ -30,7 +33,8 @@ pub struct Limits {
     pub min_feature: f64,
 }
 
-/// A real-number type the tracer can run on (`f32`, `f64`; fixed point later).
+/// A real-number type the tracer can run on: `f32`, `f64` (feature `f64`), `Fixed` (feature
+/// `fixed`).
 ///
 /// The trait is sealed: its error model ([`Real::rounding_error`]) is part of the tracer's robustness
 /// argument and has to be derived for each type, so it is not something downstream crates implement.
@@ -259,6 +263,7 @@ macro_rules! float_real {
 }
 
 float_real!(f32, "f32", sqrtf, expf, logf, powf, floorf);
+#[cfg(feature = "f64")]
 float_real!(f64, "f64", sqrt, exp, log, pow, floor);
 
 /// Tangent in `f64`, for set-up code (camera) that runs once per image, not per ray.

@@ -1,6 +1,6 @@
 //! `f64` vectors for set-up that runs once per image or per shape in `f64` whatever the numeric type (the
 //! camera's frame, the duals of parallelograms and triangles), as plain `[f64; 3]` arithmetic: it does
-//! not need `f64` to be a [`crate::Real`].
+//! not need `f64` to be a [`crate::Real`], which the feature `f64` provides.
 //!
 //! Each operation is [`crate::Vec3`]'s for `f64`, in the same order of operations, so that the values
 //! are bit for bit those of `Vec3<f64>`.
@@ -50,7 +50,7 @@ pub(crate) fn try_normalize(a: F64x3) -> Option<F64x3> {
     }
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "f64"))]
 mod tests {
     use super::*;
     use crate::Vec3;

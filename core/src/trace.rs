@@ -9,7 +9,9 @@
 
 use heapless::Vec as HVec;
 
+#[cfg(feature = "bvh")]
 use crate::bvh::Bvh;
+use crate::feature::{BuildFeature, DIELECTRICS, IMAGE_TEXTURES, TEXTURES};
 use crate::material::{Lobe, Material, TextureTarget};
 use crate::media::{priority, IorStack};
 use crate::optics::{beer_lambert, reflect, refract, Interface};
@@ -17,7 +19,7 @@ use crate::ray::{offset_ray_origin, Ray};
 use crate::real::Real;
 use crate::scene::{CameraError, CameraRays, Scene};
 use crate::shape::{Hit, Shape};
-use crate::texture::scalar;
+use crate::texture::{scalar, Texture};
 use crate::vec3::{Rgb, Vec3};
 
 /// What kind of ray a query was.
@@ -230,6 +232,14 @@ pub enum SceneError {
     BadSelect(usize),
     /// Entry `i` of the triangle `uv` table is out of order, names no triangle, or is not finite.
     BadTriangleUv(usize),
+    /// Material `material` needs `feature`, which this build of snell-core leaves out: rendered without
+    /// it, the scene would be wrong.
+    Disabled {
+        /// The feature the material needs.
+        feature: BuildFeature,
+        /// Material index.
+        material: usize,
+    },
     /// Background, ambient, outside medium or minimum contribution out of range.
     BadSettings,
     /// The camera cannot produce rays.
@@ -250,6 +260,13 @@ impl core::fmt::Display for SceneError {
                 f,
                 "material {i} selects a material that does not exist or is itself a selection"
             ),
+            SceneError::Disabled { feature, material } => write!(
+                f,
+                "material {material} uses {}, which this build leaves out (snell-core without its \
+                 `{}` feature)",
+                feature.what(),
+                feature.name()
+            ),
             SceneError::BadTriangleUv(i) => write!(
                 f,
                 "triangle uv entry {i} is out of order, names no triangle or is not finite"
@@ -269,6 +286,7 @@ impl core::error::Error for SceneError {}
 #[derive(Clone, Copy, Debug)]
 pub struct Renderer<'s, 'a, R, const RAYS: usize = 16, const MEDIA: usize = 8> {
     scene: &'s Scene<'a, R>,
+    #[cfg(feature = "bvh")]
     bvh: Option<Bvh<'s, R>>,
     features: Features,
     radiance_bound: R,
@@ -301,6 +319,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                 return Err(SceneError::BadLight(i));
             }
         }
+        check_build(scene)?;
         check_textures(scene)?;
         let s = &scene.settings;
         let settings_ok = finite_non_negative(scene.background)
@@ -315,6 +334,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         let (features, radiance_bound) = analyse(scene);
         Ok(Self {
             scene,
+            #[cfg(feature = "bvh")]
             bvh: None,
             features,
             radiance_bound,
@@ -327,6 +347,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     ///
     /// # Errors
     /// As for [`Renderer::new`].
+    #[cfg(feature = "bvh")]
     pub fn with_bvh(scene: &'s Scene<'a, R>, bvh: Bvh<'s, R>) -> Result<Self, SceneError> {
         let mut r = Self::new(scene)?;
         if scene.objects.len() > FLAT_LIST_MAX {
@@ -336,13 +357,21 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     }
 
     /// Uses `bvh` whatever the scene's size (benchmarks compare it with the flat list this way).
+    #[cfg(feature = "bvh")]
     pub fn force_bvh(&mut self, bvh: Bvh<'s, R>) {
         self.bvh = Some(bvh);
     }
 
     /// True when queries go through a BVH rather than the flat list.
+    #[cfg(feature = "bvh")]
     pub fn uses_bvh(&self) -> bool {
         self.bvh.is_some()
+    }
+
+    /// True when queries go through a BVH rather than the flat list: never, without the feature `bvh`.
+    #[cfg(not(feature = "bvh"))]
+    pub fn uses_bvh(&self) -> bool {
+        false
     }
 
     /// The scene.
@@ -353,6 +382,28 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     /// What the scene uses.
     pub fn features(&self) -> Features {
         self.features
+    }
+
+    // What the scene uses and this build renders. A feature left out of the build is a constant `false`
+    // here, so the branches on these fold away and the code behind them is not linked; `Renderer::new`
+    // has refused the scenes that would need it.
+
+    /// Some material refracts (feature `dielectrics`).
+    #[inline(always)]
+    fn refracts(&self) -> bool {
+        DIELECTRICS && self.features.refraction
+    }
+
+    /// Some medium absorbs (feature `dielectrics`).
+    #[inline(always)]
+    fn absorbs(&self) -> bool {
+        DIELECTRICS && self.features.absorption
+    }
+
+    /// Some material is textured or selects (feature `textures`).
+    #[inline(always)]
+    fn textured(&self) -> bool {
+        TEXTURES && self.features.textures
     }
 
     /// An upper bound on the radiance any ray can bring back (used for contribution pruning).
@@ -421,6 +472,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     /// The nearest hit along `ray` with `t < t_max`, and the index of the object hit.
     #[inline]
     pub fn intersect(&self, ray: &Ray<R>, t_max: R) -> Option<(Hit<R>, usize)> {
+        #[cfg(feature = "bvh")]
         if let Some(bvh) = &self.bvh {
             return bvh.intersect(self.scene.objects, ray, t_max);
         }
@@ -490,8 +542,13 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         let mut crossings = 0u32;
         loop {
             let hit = self.intersect(&ray, R::INFINITY);
-            let current = media.current(materials);
-            if self.features.absorption {
+            // Without refraction no path enters a medium.
+            let current = if self.refracts() {
+                media.current(materials)
+            } else {
+                None
+            };
+            if self.absorbs() {
                 if let Some(m) = current {
                     if let Some((_, d)) = materials[m as usize].dielectric() {
                         let length = hit.map_or(R::INFINITY, |(h, _)| h.t);
@@ -526,7 +583,12 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             // Dielectric interface: which media meet here?
             let mut refracted: Option<(Vec3<R>, R, IorStack<MEDIA>)> = None;
             let mut reflect_weight = Rgb::BLACK;
-            if let Some((weight, d)) = mat.dielectric() {
+            let dielectric = if self.refracts() {
+                mat.dielectric()
+            } else {
+                None
+            };
+            if let Some((weight, d)) = dielectric {
                 let mut next = media;
                 let cur_ior = |s: &IorStack<MEDIA>| {
                     s.current(materials)
@@ -662,7 +724,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     /// there) and, when textures drive it, the material with their values applied.
     #[inline(always)]
     fn surface(&self, obj: usize, h: &Hit<R>) -> (u16, Option<Material<R>>) {
-        if !self.features.textures {
+        if !self.textured() {
             return (self.scene.objects[obj].material, None);
         }
         self.textured_surface(obj, h)
@@ -686,7 +748,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     fn resolve(&self, obj: usize, h: &Hit<R>) -> u16 {
         let materials = self.scene.materials;
         let index = self.scene.objects[obj].material;
-        if !self.features.textures {
+        if !self.textured() {
             return index;
         }
         match materials[index as usize].selection() {
@@ -701,13 +763,13 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     /// The value of texture `t` at hit `h` on object `obj`.
     #[inline]
     fn texture_value(&self, t: u16, obj: usize, h: &Hit<R>) -> Rgb<R> {
-        let tex = &self.scene.textures[t as usize];
-        let uv = if tex.uses_uv() {
-            self.surface_uv(obj, h)
-        } else {
-            h.uv
-        };
-        tex.value(h.p, uv)
+        // `Texture::value`, with the image's `uv` from `surface_uv` and images only with their feature.
+        match &self.scene.textures[t as usize] {
+            Texture::Solid(s) => s.value(h.p),
+            Texture::Image(i) if IMAGE_TEXTURES => i.value(self.surface_uv(obj, h)),
+            // Refused by `Renderer::new` (`check_build`).
+            Texture::Image(_) => Rgb::BLACK,
+        }
     }
 
     /// The `uv` of a hit on object `obj`: from the triangle `uv` table when it has an entry for the object,
@@ -827,7 +889,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             }
             let ray = Ray::new(o, dir);
             stats.shadow_rays += 1;
-            let hit = if self.features.refraction {
+            let hit = if self.refracts() {
                 self.intersect(&ray, dist)
             } else {
                 return if self.any_hit(&ray, dist) {
@@ -836,7 +898,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                     tr
                 };
             };
-            if self.features.absorption {
+            if self.absorbs() {
                 if let Some(m) = media.current(materials) {
                     if let Some((_, d)) = materials[m as usize].dielectric() {
                         tr *= beer_lambert(d.absorption, hit.map_or(dist, |(h, _)| h.t));
@@ -848,7 +910,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             };
             let mat_index = self.resolve(obj, &h);
             let mat = &materials[mat_index as usize];
-            let weight = if mat.bindings().is_empty() {
+            let weight = if !self.textured() || mat.bindings().is_empty() {
                 mat.dielectric().map(|(w, _)| w)
             } else {
                 mat.dielectric_weight_at(|t| self.texture_value(t, obj, &h))
@@ -874,6 +936,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     /// True if anything lies along `ray` before `t_max`; stops at the first hit found.
     #[inline]
     pub fn any_hit(&self, ray: &Ray<R>, t_max: R) -> bool {
+        #[cfg(feature = "bvh")]
         if let Some(bvh) = &self.bvh {
             return bvh.any_hit(self.scene.objects, ray, t_max);
         }
@@ -930,6 +993,29 @@ impl<E: core::fmt::Display> core::fmt::Display for RenderError<E> {
 }
 
 impl<E: core::fmt::Debug + core::fmt::Display> core::error::Error for RenderError<E> {}
+
+/// Refuses a scene that needs a feature this build leaves out.
+fn check_build<R: Real>(scene: &Scene<'_, R>) -> Result<(), SceneError> {
+    for (i, m) in scene.materials.iter().enumerate() {
+        let disabled = |feature| SceneError::Disabled {
+            feature,
+            material: i,
+        };
+        if !DIELECTRICS && m.dielectric().is_some() {
+            return Err(disabled(BuildFeature::Dielectrics));
+        }
+        let select = m.selection().map(|s| s.texture);
+        if !TEXTURES && (select.is_some() || !m.bindings().is_empty()) {
+            return Err(disabled(BuildFeature::Textures));
+        }
+        let image = |t: u16| matches!(scene.textures.get(t as usize), Some(Texture::Image(_)));
+        let mut used = m.bindings().iter().map(|b| b.texture).chain(select);
+        if !IMAGE_TEXTURES && used.any(image) {
+            return Err(disabled(BuildFeature::ImageTextures));
+        }
+    }
+    Ok(())
+}
 
 /// Checks the materials' texture and material references and the triangle `uv` table.
 fn check_textures<R: Real>(scene: &Scene<'_, R>) -> Result<(), SceneError> {
