@@ -20,7 +20,10 @@ use crate::syntax::{
     CameraNode, ComponentNode, Int, LightNode, LobeKind, MaterialHead, Num, RenderNode, ShapeKind,
     ShapeNode, Statement, Vec3Tok,
 };
-use crate::texture::{NamedImage, SelectNode, TextureNode};
+#[cfg(feature = "textures")]
+use crate::texture::{SelectNode, TextureNode};
+#[cfg(feature = "textures")]
+use crate::NamedImage;
 use crate::{ParsedScene, SceneBuffers, DEFAULT_HEIGHT, DEFAULT_WIDTH};
 
 /// Largest image side accepted.
@@ -170,6 +173,7 @@ pub(crate) struct Builder<'b, 'src, R> {
     textures: Pool<'b, Texture<'b, R>>,
     texture_names: Names<'b, 'src>,
     triangle_uvs: Pool<'b, TriangleUv<R>>,
+    #[cfg(feature = "textures")]
     images: &'b [NamedImage<'b>],
 }
 
@@ -191,6 +195,7 @@ impl<'b, 'src, R: Real> Builder<'b, 'src, R> {
             textures: buffers.textures,
             texture_names: Names::new(buffers.texture_names),
             triangle_uvs: buffers.triangle_uvs,
+            #[cfg(feature = "textures")]
             images: buffers.images,
         }
     }
@@ -230,11 +235,13 @@ impl<'b, 'src, R: Real> Builder<'b, 'src, R> {
             Statement::Light(n) => self.light(n),
             Statement::Material(head) => self.begin_material(head),
             Statement::Shape(n) => self.shape(n),
+            #[cfg(feature = "textures")]
             Statement::Texture(n) => self.texture(n),
         }
     }
 
     /// `texture NAME KIND { ... }`.
+    #[cfg(feature = "textures")]
     fn texture(&mut self, n: TextureNode<'src>) -> Checked<'src, ()> {
         if self.texture_names.find(n.name.v).is_some() {
             return Err(Fail::new(n.name.span, ErrorKind::DuplicateTexture));
@@ -273,6 +280,7 @@ impl<'b, 'src, R: Real> Builder<'b, 'src, R> {
     }
 
     /// `select { texture NAME materials A B }`: the material begun last selects between two others.
+    #[cfg(feature = "textures")]
     pub(crate) fn select(&mut self, n: SelectNode<'src>) -> Checked<'src, ()> {
         let texture = self.texture_index(required(n.texture, n.keyword, "texture")?)?;
         let (a, b) = required(n.materials, n.keyword, "materials")?;

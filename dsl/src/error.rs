@@ -108,6 +108,9 @@ pub enum ErrorKind {
     SelectOfSelect,
     /// More than [`snell_core::MAX_BINDINGS`] textures on one material.
     TooManyTextures,
+    /// Something this build leaves out: a `texture` statement or binding, a `select`, an `image` texture
+    /// or a `dielectric` (an NFF fill's `T` above 0) without that feature of snell-dsl.
+    Disabled(snell_core::BuildFeature),
 }
 
 /// A located error: 1-based line and column (in characters) of the offending token, and the token.
@@ -283,6 +286,12 @@ impl fmt::Display for Message<'_> {
             ErrorKind::SelectOfSelect => write!(
                 f,
                 "material {found} selects between materials itself: select plain materials"
+            ),
+            ErrorKind::Disabled(feature) => write!(
+                f,
+                "{found} needs {}, which this build leaves out (snell-dsl without its `{}` feature)",
+                feature.what(),
+                feature.name()
             ),
             ErrorKind::TooManyTextures => write!(
                 f,

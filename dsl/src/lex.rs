@@ -140,7 +140,8 @@ pub(crate) fn color(i: &str) -> PResult<'_, [f64; 3]> {
 
 /// A quoted string, `"maps/earth.png"`; the value is the text between the quotes. It may not contain
 /// `"`, `#`, braces or a line break (so that [`crate::capacities`], which scans words, is not misled), and
-/// there are no escapes.
+/// there are no escapes. Only textures (`file "..."`) have strings.
+#[cfg(feature = "textures")]
 pub(crate) fn string(i: &str) -> PResult<'_, &str> {
     let Some(body) = i.strip_prefix('"') else {
         return Fail::error(i, "a quoted string (`\"...\"`)");

@@ -39,6 +39,16 @@
 //! sphere { center 0 0 0 radius -1 material red }
 //!                              ^
 //! ```
+//!
+//! # Features
+//! As snell-core's, all on by default, each turning on snell-core's of the same name: `textures`,
+//! `image-textures`, `dielectrics`, `bvh`, `fixed`, `f64`. Without `textures`, `image-textures` or
+//! `dielectrics` the parser refuses a scene that needs it at the statement that does, with
+//! [`ErrorKind::Disabled`], so that it is never rendered without them:
+//!
+//! ```text
+//! glass.snl:5:18: error: `dielectric` needs dielectrics, which this build leaves out (snell-dsl without its `dielectrics` feature)
+//! ```
 #![cfg_attr(not(test), no_std)]
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
@@ -49,9 +59,10 @@ mod lex;
 mod names;
 mod nff;
 mod syntax;
+#[cfg(feature = "textures")]
 mod texture;
 
-use snell_core::{Light, Material, Object, Pool, Real, Scene, Texture, TriangleUv};
+use snell_core::{Image, Light, Material, Object, Pool, Real, Scene, Texture, TriangleUv};
 
 pub use error::{ErrorKind, Message, ParseError, Report};
 pub use names::MaterialName;
@@ -59,7 +70,6 @@ pub use nff::{
     nff_capacities, parse_nff, NffBuffers, NffCapacities, ParsedNff, NFF_AMBIENT,
     NFF_MAX_POLYGON_VERTICES, NFF_NO_HIGHLIGHT,
 };
-pub use texture::NamedImage;
 
 use error::Fail;
 
@@ -134,6 +144,16 @@ pub fn capacities(src: &str) -> Capacities {
         }
     }
     caps
+}
+
+/// Texels lent to the parser under the name a scene's `file "..."` gives: on a host the path as written
+/// (the host reads the file), on a device any name the firmware chooses for data in flash.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct NamedImage<'a> {
+    /// The name, exactly as written between the quotes in the scene.
+    pub name: &'a str,
+    /// The texels.
+    pub image: Image<'a>,
 }
 
 /// The storage a scene is parsed into. Each pool's capacity is a limit: a scene with more is an error
@@ -299,6 +319,7 @@ fn parse<'src, 'b, R: Real>(
                 rest = r;
                 match item {
                     Some(syntax::MaterialItem::Component(c)) => builder.component(c)?,
+                    #[cfg(feature = "textures")]
                     Some(syntax::MaterialItem::Select(n)) => builder.select(n)?,
                     None => break,
                 }

@@ -9,8 +9,8 @@
 
 use snell_core::polygon::{newell_normal, triangulate, PolygonError};
 use snell_core::{
-    Camera, CameraError, Component, Dielectric, FieldOfView, Light, Lobe, Material, MaterialError,
-    Object, Pool, Real, RenderSettings, Rgb, Scene, Shape, Vec3,
+    BuildFeature, Camera, CameraError, Component, Dielectric, FieldOfView, Light, Lobe, Material,
+    MaterialError, Object, Pool, Real, RenderSettings, Rgb, Scene, Shape, Vec3,
 };
 
 use crate::build::{
@@ -888,6 +888,12 @@ fn material<'s, R: Real>(n: &FillNode<'s>) -> Checked<'s, Material<R>> {
         ));
     }
     let t = non_negative::<R>(n.t, "T")?;
+    if t > R::ZERO && !cfg!(feature = "dielectrics") {
+        return Err(Fail::new(
+            n.t.span,
+            ErrorKind::Disabled(BuildFeature::Dielectrics),
+        ));
+    }
     let mut components = [None; 4];
     if kd > R::ZERO {
         components[0] = Some(Component {

@@ -10,10 +10,11 @@ use nom::combinator::cut;
 use nom::error::context;
 use nom::sequence::preceded;
 use nom::Parser;
-use snell_core::FresnelModel;
+use snell_core::{BuildFeature, FresnelModel};
 
 use crate::error::{ErrorKind, Fail, PResult};
 use crate::lex::{color, ident, integer, ior, keyword, number, vec3, word, ws};
+#[cfg(feature = "textures")]
 use crate::texture::{SelectNode, TextureNode};
 
 /// A value and the text it was written as, to locate errors.
@@ -266,6 +267,7 @@ pub(crate) enum Statement<'s> {
     Light(LightNode<'s>),
     Material(MaterialHead<'s>),
     Shape(ShapeNode<'s>),
+    #[cfg(feature = "textures")]
     Texture(TextureNode<'s>),
 }
 
@@ -384,7 +386,10 @@ pub(crate) fn statement(i: &str) -> PResult<'_, Statement<'_>> {
         "render" => render(keyword, r),
         "light" => light(keyword, r),
         "material" => material(keyword, r),
+        #[cfg(feature = "textures")]
         "texture" => crate::texture::statement(keyword, r),
+        #[cfg(not(feature = "textures"))]
+        "texture" => Fail::failure(keyword, ErrorKind::Disabled(BuildFeature::Textures)),
         "sphere" => shape(ShapeKind::Sphere),
         "plane" => shape(ShapeKind::Plane),
         "triangle" => shape(ShapeKind::Triangle),
@@ -545,6 +550,7 @@ pub(crate) enum MaterialItem<'s> {
     /// A lobe.
     Component(ComponentNode<'s>),
     /// `select { ... }`: the material is one of two by a texture.
+    #[cfg(feature = "textures")]
     Select(SelectNode<'s>),
 }
 
@@ -562,11 +568,17 @@ pub(crate) fn material_item(i: &str) -> PResult<'_, Option<MaterialItem<'_>>> {
         "lambert" => LobeKind::Lambert,
         "highlight" => LobeKind::Highlight,
         "mirror" => LobeKind::Mirror,
+        "dielectric" if !cfg!(feature = "dielectrics") => {
+            return Fail::failure(keyword, ErrorKind::Disabled(BuildFeature::Dielectrics))
+        }
         "dielectric" => LobeKind::Dielectric,
+        #[cfg(feature = "textures")]
         "select" => {
             let (rest, n) = crate::texture::select(keyword, after)?;
             return Ok((rest, Some(MaterialItem::Select(n))));
         }
+        #[cfg(not(feature = "textures"))]
+        "select" => return Fail::failure(keyword, ErrorKind::Disabled(BuildFeature::Textures)),
         _ => return Fail::failure(at, ErrorKind::Expected(COMPONENTS)),
     };
     let mut c = ComponentNode {
@@ -594,6 +606,13 @@ fn component_item<'s>(
     i: &'s str,
 ) -> Option<PResult<'s, ()>> {
     let &(_, field) = c.kind.keys().iter().find(|(k, _)| *k == key)?;
+    let texture = matches!(field, Field::Texture | Field::Mask | Field::InverseMask);
+    if texture && !cfg!(feature = "textures") {
+        return Some(Fail::failure(
+            key,
+            ErrorKind::Disabled(BuildFeature::Textures),
+        ));
+    }
     Some(match field {
         Field::Color => set(&mut c.color, key, i, color),
         Field::Weight => set(&mut c.weight, key, i, number),

@@ -1,5 +1,6 @@
 //! Textures in the scene language: the `texture` statement, a material's `select` item, and their
-//! validation into [`snell_core::Texture`]s.
+//! validation into [`snell_core::Texture`]s. Compiled with the feature `textures` only; without it the
+//! statement and the item are refused (`ErrorKind::Disabled`).
 //!
 //! ```text
 //! texture NAME KIND { KEY VALUE ... }
@@ -13,24 +14,15 @@ use nom::sequence::preceded;
 use nom::Parser;
 use snell_core::noise::MAX_OCTAVES;
 use snell_core::{
-    ColorSpace, Filter, Image, ImageTexture, Pattern, Real, Rgb, Texture, TextureError, Transform,
-    Vec3, Wrap,
+    BuildFeature, ColorSpace, Filter, ImageTexture, Pattern, Real, Rgb, Texture, TextureError,
+    Transform, Vec3, Wrap,
 };
 
 use crate::build::{color, int_in, real, required, vector, word_of, Checked};
 use crate::error::{ErrorKind, Fail, PResult};
 use crate::lex::{self, integer, number, vec3, word, ws};
 use crate::syntax::{arg, block, name, set, Int, Name, Num, Statement, Tok, Vec3Tok};
-
-/// Texels lent to the parser under the name a scene's `file "..."` gives: on a host the path as written
-/// (the host reads the file), on a device any name the firmware chooses for data in flash.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct NamedImage<'a> {
-    /// The name, exactly as written between the quotes in the scene.
-    pub name: &'a str,
-    /// The texels.
-    pub image: Image<'a>,
-}
+use crate::NamedImage;
 
 /// The kinds of texture.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -102,6 +94,9 @@ fn kind(i: &str) -> PResult<'_, TextureKind> {
         "wood" => TextureKind::Wood,
         "marble" => TextureKind::Marble,
         "noise" => TextureKind::Noise,
+        "image" if !cfg!(feature = "image-textures") => {
+            return Fail::failure(w, ErrorKind::Disabled(BuildFeature::ImageTextures))
+        }
         "image" => TextureKind::Image,
         _ => return Fail::error(i, KINDS),
     };
@@ -374,6 +369,7 @@ pub(crate) fn texture<'s, 'b, R: Real>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use snell_core::Image;
 
     fn node(src: &str) -> TextureNode<'_> {
         let (rest, s) = crate::syntax::statement(src).unwrap();

@@ -1,5 +1,6 @@
 //! Textures in the scene language: every kind parses into the texture it names, materials bind them,
 //! `select` picks whole materials, triangles take per-vertex `uv`, and every mistake is located.
+#![cfg(feature = "textures")]
 
 mod common;
 

@@ -1,4 +1,5 @@
-//! Helpers shared by the integration tests: parse into `Vec`-backed storage sized by `capacities`.
+//! Helpers shared by the integration tests: parse into `Vec`-backed storage sized by `capacities`. Those
+//! in `f64` come with the feature `f64` (`features.rs` is built without it too).
 #![allow(dead_code)]
 
 use snell_core::{Light, Material, Object, Real, Renderer};
@@ -68,6 +69,7 @@ pub fn parse_with<R: Real>(
 }
 
 /// The full report of the error `src` gives (as `f64`), for the file `t.snl`.
+#[cfg(feature = "f64")]
 pub fn report(src: &str) -> String {
     match parse::<f64>(src) {
         Ok(s) => panic!("expected an error, parsed {s:?}:\n{src}"),
@@ -76,6 +78,7 @@ pub fn report(src: &str) -> String {
 }
 
 /// The first line of the report.
+#[cfg(feature = "f64")]
 pub fn error(src: &str) -> String {
     report(src).lines().next().unwrap_or("").to_string()
 }
@@ -154,11 +157,13 @@ pub fn nff_report_as<R: Real>(src: &str) -> String {
 }
 
 /// The full report of the error NFF `src` gives (as `f64`), for the file `t.nff`.
+#[cfg(feature = "f64")]
 pub fn nff_report(src: &str) -> String {
     nff_report_as::<f64>(src)
 }
 
 /// The first line of the report of the error NFF `src` gives (as `f64`).
+#[cfg(feature = "f64")]
 pub fn nff_error(src: &str) -> String {
     nff_report(src).lines().next().unwrap_or("").to_string()
 }

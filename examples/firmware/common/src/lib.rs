@@ -24,7 +24,9 @@ use core::fmt::Write;
 
 use embedded_graphics_core::geometry::Size;
 use snell_core::Scene;
-use snell_core::{Bvh, BvhNode, Light, Material, Object, Real, Renderer, Rgb, FLAT_LIST_MAX};
+#[cfg(feature = "bvh")]
+use snell_core::{Bvh, BvhNode, FLAT_LIST_MAX};
+use snell_core::{Light, Material, Object, Real, Renderer, Rgb};
 use snell_display::{for_display, ChecksumDisplay, DisplayColor, DisplaySink, RadianceChecksum};
 use snell_dsl::{capacities, parse_scene, MaterialName, ParsedScene, SceneBuffers};
 
@@ -95,8 +97,9 @@ pub fn parse_in<'m, R: Real>(
     parse_scene::<R>(text, buffers).map_err(|e| RunError::Parse(e.line as u32, e.column as u32))
 }
 
-/// A renderer for `scene`; with `use_bvh` and more than [`FLAT_LIST_MAX`] objects, with a BVH built into
-/// storage taken from `arena` (the host's policy).
+/// A renderer for `scene`; with `use_bvh` and more than [`snell_core::FLAT_LIST_MAX`] objects, with a BVH built into
+/// storage taken from `arena` (the host's policy). Without the feature `bvh` (snell-core's) there is no
+/// BVH and `use_bvh` is ignored: every query walks the object list.
 ///
 /// # Errors
 /// [`RunError::ArenaFull`] or [`RunError::Scene`].
@@ -107,15 +110,16 @@ pub fn renderer_in<'s, 'a, 'm: 's, R: Real, const RAYS: usize, const MEDIA: usiz
     use_bvh: bool,
 ) -> Result<Renderer<'s, 'a, R, RAYS, MEDIA>, RunError> {
     let n = scene.objects.len();
+    #[cfg(feature = "bvh")]
     if use_bvh && n > FLAT_LIST_MAX {
         let (nodes, indices) = snell_core::bvh::storage_for(n);
         let nodes = arena.take::<BvhNode<R>>(nodes)?;
         let indices = arena.take::<u32>(indices)?;
         let bvh = Bvh::build(scene.objects, nodes, indices).map_err(|_| RunError::Scene)?;
-        Renderer::with_bvh(scene, bvh).map_err(|_| RunError::Scene)
-    } else {
-        Renderer::new(scene).map_err(|_| RunError::Scene)
+        return Renderer::with_bvh(scene, bvh).map_err(|_| RunError::Scene);
     }
+    let _ = (n, arena, use_bvh);
+    Renderer::new(scene).map_err(|_| RunError::Scene)
 }
 
 /// Free stack that must remain below the high-water mark: closer than this to the static data, and a
@@ -131,7 +135,7 @@ pub const STACK_MARGIN: usize = 256;
 /// followed by the measurements (`parse_instructions`, `render_instructions`, `instructions_per_pixel`,
 /// `stack`, `arena`). The part up to and including `stats` is what the host computes too.
 ///
-/// With `use_bvh`, scenes above [`FLAT_LIST_MAX`] objects get a BVH, as on the host. The host renders
+/// With `use_bvh`, scenes above [`snell_core::FLAT_LIST_MAX`] objects get a BVH, as on the host. The host renders
 /// with stacks of 16 rays and 8 media; smaller ones give the same pixels as long as they do not
 /// overflow, which the statistics would show (and the determinism check catch).
 ///
