@@ -6,7 +6,8 @@
 #
 #   scripts/embedded-check.sh           check (what CI runs)
 #   scripts/embedded-check.sh --bless   write the measured values as the new budgets (review the diff)
-#   scripts/embedded-check.sh --trim    also print flash and RAM with each compile-time feature off
+#   scripts/embedded-check.sh --trim    also print flash and RAM with each compile-time feature off (about
+#                                       20 more firmware builds; not run by CI)
 #
 # Needs qemu-system-arm, the rustup targets thumbv6m-none-eabi and thumbv7em-none-eabihf and the
 # llvm-tools component; with INSTALL=1 (CI sets it) it installs whatever is missing.
@@ -49,11 +50,12 @@ if [ ! -x "$llvm_size" ]; then
 fi
 
 # ---- firmware configurations: name, target, cargo profile, feature arguments, QEMU machine arguments.
-# m0 and m4f are the firmware as shipped (f32 and fixed point); m4f-f64 adds f64 rows for comparison.
+# m0 and m4f are the firmware as shipped (f32 and fixed point, dielectrics, the BVH; no textures, which the
+# scenes do not use); m4f-f64 adds f64 rows for comparison.
 configs=(
   "m0|thumbv6m-none-eabi|size||-cpu cortex-m0 -machine microbit"
   "m4f|thumbv7em-none-eabihf|release||-cpu cortex-m4 -machine mps2-an386"
-  "m4f-f64|thumbv7em-none-eabihf|release|--no-default-features --features f64,bvh|-cpu cortex-m4 -machine mps2-an386"
+  "m4f-f64|thumbv7em-none-eabihf|release|--no-default-features --features f64,bvh,dielectrics|-cpu cortex-m4 -machine mps2-an386"
 )
 qemu_common="-icount shift=5 -display none -monitor none -serial none -semihosting-config enable=on,target=native"
 
@@ -167,26 +169,43 @@ if ! awk -v row="$row" '
   exit 1
 fi
 
-# ---- compile-time trimming: flash and RAM with features off (built, not run)
+# ---- compile-time trimming: flash and RAM with features off (built, not run: without `dielectrics` the
+# scenes, which all have glass, would be refused when parsed). The first row of each machine has every
+# feature it can hold (the micro:bit's 256 KiB of flash do not take f64 beside f32 and fixed point); each
+# row below turns one off; then the firmware as shipped, and the least a scene here needs in each type.
 if [ "$trim" = 1 ]; then
-  echo "== flash and static RAM by feature set"
-  printf "%-8s %-28s %10s %10s\n" config features flash ram
-  variants=(
-    "m0|thumbv6m-none-eabi|size|f32,fixed,bvh"
-    "m0|thumbv6m-none-eabi|size|fixed,bvh"
-    "m0|thumbv6m-none-eabi|size|f32,bvh"
-    "m0|thumbv6m-none-eabi|size|fixed"
-    "m4f|thumbv7em-none-eabihf|release|f32,fixed,bvh"
-    "m4f|thumbv7em-none-eabihf|release|f32,fixed,f64,bvh"
-    "m4f|thumbv7em-none-eabihf|release|f32,bvh"
-    "m4f|thumbv7em-none-eabihf|release|fixed,bvh"
-    "m4f|thumbv7em-none-eabihf|release|f32"
+  echo "== flash and static RAM by feature set (docs/embedded.md)"
+  printf "%-8s %-56s %10s %10s\n" config features flash ram
+  m0_all="f32,fixed,bvh,dielectrics,textures,image-textures"
+  m4f_all="f32,fixed,f64,bvh,dielectrics,textures,image-textures"
+  without() { # list feature: the list without the feature (and without image-textures with textures)
+    local drop=$2
+    [ "$drop" = textures ] && drop="textures|image-textures"
+    tr ',' '\n' <<<"$1" | grep -Evx "$drop" | paste -sd, -
+  }
+  variants=("m0|thumbv6m-none-eabi|size|$m0_all")
+  for f in image-textures textures dielectrics bvh fixed f32; do
+    variants+=("m0|thumbv6m-none-eabi|size|$(without "$m0_all" "$f")")
+  done
+  # (On the M0, the row without textures is the firmware as shipped.)
+  variants+=(
+    "m0|thumbv6m-none-eabi|size|fixed,dielectrics"
+    "m0|thumbv6m-none-eabi|size|f32,dielectrics"
+    "m4f|thumbv7em-none-eabihf|release|$m4f_all"
+  )
+  for f in image-textures textures dielectrics bvh f64 fixed f32; do
+    variants+=("m4f|thumbv7em-none-eabihf|release|$(without "$m4f_all" "$f")")
+  done
+  variants+=(
+    "m4f|thumbv7em-none-eabihf|release|f32,fixed,bvh,dielectrics"
+    "m4f|thumbv7em-none-eabihf|release|f32,dielectrics"
+    "m4f|thumbv7em-none-eabihf|release|fixed,dielectrics"
   )
   for v in "${variants[@]}"; do
     IFS='|' read -r name target profile features <<<"$v"
     build "$target" "$profile" --no-default-features --features "$features" --target-dir "$fw/target/trim"
     read -r flash ram < <(sizes "$fw/target/trim/$target/$profile/snell-qemu")
-    printf "%-8s %-28s %10s %10s\n" "$name" "$features" "$flash" "$ram"
+    printf "%-8s %-56s %10s %10s\n" "$name" "$features" "$flash" "$ram"
   done
 fi
 echo "== embedded check passed"
