@@ -8,7 +8,7 @@
 use crate::ray::Ray;
 use crate::real::Real;
 use crate::scene::Object;
-use crate::shape::Hit;
+use crate::shape::{Candidate, Hit};
 use crate::vec3::Vec3;
 
 /// Deepest tree the build makes; deeper ranges become (large) leaves. Bounds the traversal stack.
@@ -297,21 +297,41 @@ impl<'a, R: Real> Bvh<'a, R> {
         &self,
         objects: &[Object<R>],
         ray: &Ray<R>,
-        mut t_max: R,
+        t_max: R,
     ) -> Option<(Hit<R>, usize)> {
-        let mut best: Option<(Hit<R>, usize)> = None;
+        self.intersect_until(objects, ray, t_max, |_| false)
+    }
+
+    /// [`Bvh::intersect`] that stops at the first hit on an object for which `stop(index)` is true and
+    /// returns that hit (which need not be the nearest): a shadow ray stops at the first opaque
+    /// occluder it meets and looks for the nearest hit only among transparent ones.
+    #[inline]
+    pub fn intersect_until(
+        &self,
+        objects: &[Object<R>],
+        ray: &Ray<R>,
+        mut t_max: R,
+        stop: impl Fn(usize) -> bool,
+    ) -> Option<(Hit<R>, usize)> {
+        let mut best: Option<(Candidate<R>, usize)> = None;
+        let done = |best: Option<(Candidate<R>, usize)>| {
+            best.and_then(|(c, i)| Some((objects[i].shape.complete(ray, c)?, i)))
+        };
         for &i in &self.indices[self.bounded..] {
-            if let Some(h) = objects[i as usize].shape.intersect(ray, t_max) {
-                t_max = h.t;
-                best = Some((h, i as usize));
+            if let Some(c) = objects[i as usize].shape.candidate(ray, t_max) {
+                if stop(i as usize) {
+                    return done(Some((c, i as usize)));
+                }
+                t_max = c.t();
+                best = Some((c, i as usize));
             }
         }
         if self.bounded == 0 {
-            return best;
+            return done(best);
         }
         let inv = Vec3::new(ray.d.x.recip(), ray.d.y.recip(), ray.d.z.recip());
         if slab_entry(&self.nodes[0], ray, inv, t_max).is_none() {
-            return best;
+            return done(best);
         }
         let mut stack = [(0u32, R::ZERO); MAX_DEPTH + 2];
         let mut top = 0usize;
@@ -321,9 +341,12 @@ impl<'a, R: Real> Bvh<'a, R> {
             if n.count > 0 {
                 let (s, c) = (n.start as usize, n.count as usize);
                 for &i in &self.indices[s..s + c] {
-                    if let Some(h) = objects[i as usize].shape.intersect(ray, t_max) {
-                        t_max = h.t;
-                        best = Some((h, i as usize));
+                    if let Some(c) = objects[i as usize].shape.candidate(ray, t_max) {
+                        if stop(i as usize) {
+                            return done(Some((c, i as usize)));
+                        }
+                        t_max = c.t();
+                        best = Some((c, i as usize));
                     }
                 }
             } else {
@@ -352,7 +375,7 @@ impl<'a, R: Real> Bvh<'a, R> {
             // Next stacked node that can still hold a nearer hit.
             loop {
                 if top == 0 {
-                    return best;
+                    return done(best);
                 }
                 top -= 1;
                 let (next, entry) = stack[top];
@@ -368,7 +391,7 @@ impl<'a, R: Real> Bvh<'a, R> {
     #[inline]
     pub fn any_hit(&self, objects: &[Object<R>], ray: &Ray<R>, t_max: R) -> bool {
         for &i in &self.indices[self.bounded..] {
-            if objects[i as usize].shape.intersect(ray, t_max).is_some() {
+            if objects[i as usize].shape.candidate(ray, t_max).is_some() {
                 return true;
             }
         }
@@ -385,7 +408,7 @@ impl<'a, R: Real> Bvh<'a, R> {
                 if n.count > 0 {
                     let (s, c) = (n.start as usize, n.count as usize);
                     for &i in &self.indices[s..s + c] {
-                        if objects[i as usize].shape.intersect(ray, t_max).is_some() {
+                        if objects[i as usize].shape.candidate(ray, t_max).is_some() {
                             return true;
                         }
                     }

@@ -65,7 +65,7 @@ pub use scene::{
     Camera, CameraError, CameraRays, FieldOfView, Light, Object, RenderSettings, Scene, Sky,
     SkyError,
 };
-pub use shape::{check_limits, Hit, LimitError, LimitKind, Shape, ShapeError};
+pub use shape::{check_limits, Candidate, Hit, LimitError, LimitKind, Shape, ShapeError};
 pub use texture::{
     ColorSpace, Filter, Image, ImageTexture, Pattern, Solid, TexelFormat, Texture, TextureError,
     Transform, TriangleUv, Wrap,

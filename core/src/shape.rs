@@ -33,6 +33,22 @@ pub struct Hit<R> {
     pub p_error: Vec3<R>,
 }
 
+/// A hit found by [`Shape::candidate`]: complete, or (for a sphere) only its distance until it is known
+/// to be the nearest and [`Shape::complete`] finishes it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Candidate<R> {
+    t: R,
+    hit: Option<Hit<R>>,
+}
+
+impl<R: Copy> Candidate<R> {
+    /// The distance along the ray.
+    #[inline]
+    pub fn t(&self) -> R {
+        self.t
+    }
+}
+
 /// Why a shape could not be built from its parameters.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ShapeError {
@@ -328,6 +344,32 @@ impl<R: Real> Shape<R> {
         Ok(Shape::Box(AaBox { min, max }))
     }
 
+    /// [`Shape::intersect`] with a sphere's hit left as its distance: the nearest-hit loops complete
+    /// only the winner ([`Shape::complete`]), and shadow rays never.
+    #[inline]
+    pub fn candidate(&self, ray: &Ray<R>, t_max: R) -> Option<Candidate<R>> {
+        match self {
+            Shape::Sphere(s) => s
+                .intersect_t(ray, t_max)
+                .map(|t| Candidate { t, hit: None }),
+            other => other.intersect(ray, t_max).map(|h| Candidate {
+                t: h.t,
+                hit: Some(h),
+            }),
+        }
+    }
+
+    /// The hit of a [`Candidate`] this shape returned for `ray`: the same as [`Shape::intersect`]'s.
+    /// `None` only for a sphere's candidate handed to another shape.
+    #[inline]
+    pub fn complete(&self, ray: &Ray<R>, c: Candidate<R>) -> Option<Hit<R>> {
+        match (c.hit, self) {
+            (Some(h), _) => Some(h),
+            (None, Shape::Sphere(s)) => Some(s.hit_at(ray, c.t)),
+            (None, _) => None,
+        }
+    }
+
     /// The nearest intersection with `0 < t < t_max`.
     #[inline]
     pub fn intersect(&self, ray: &Ray<R>, t_max: R) -> Option<Hit<R>> {
@@ -411,6 +453,14 @@ impl<R: Real> Sphere<R> {
     /// Ray/Sphere Intersection" (Ray Tracing Gems, ch. 7), in coordinates relative to the centre.
     #[inline]
     pub fn intersect(&self, ray: &Ray<R>, t_max: R) -> Option<Hit<R>> {
+        let t = self.intersect_t(ray, t_max)?;
+        Some(self.hit_at(ray, t))
+    }
+
+    /// The distance of [`Sphere::intersect`]'s hit alone: what a candidate that may lose to a nearer one,
+    /// or a shadow ray, needs. [`Sphere::hit_at`] completes it.
+    #[inline]
+    pub fn intersect_t(&self, ray: &Ray<R>, t_max: R) -> Option<R> {
         let f = ray.o - self.center;
         let b = -f.dot(ray.d);
         // l: from the centre to the ray's closest approach. A component beyond the radius is an exact miss,
@@ -451,6 +501,13 @@ impl<R: Real> Sphere<R> {
         if !(t < t_max) {
             return None;
         }
+        Some(t)
+    }
+
+    /// The hit at distance `t` found by [`Sphere::intersect_t`] along the same ray.
+    #[inline]
+    pub fn hit_at(&self, ray: &Ray<R>, t: R) -> Hit<R> {
+        let f = ray.o - self.center;
         // Re-project onto the surface (pbrt-v4): the error is then that of the scaling.
         let mut pc = f + ray.d * t;
         let len = pc.length();
@@ -467,14 +524,14 @@ impl<R: Real> Sphere<R> {
         // The longitude-latitude uv costs two atan2: it is computed on demand, by `Shape::uv`, for the hits
         // that are shaded with an image, not for every candidate and shadow-ray hit.
         let uv = (R::ZERO, R::ZERO);
-        Some(Hit {
+        Hit {
             t,
             p,
             n,
             ns: n,
             uv,
             p_error,
-        })
+        }
     }
 }
 

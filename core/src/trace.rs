@@ -16,7 +16,7 @@ use crate::optics::{beer_lambert, reflect, refract, Interface};
 use crate::ray::{offset_ray_origin, Ray};
 use crate::real::Real;
 use crate::scene::{powi, CameraError, CameraRays, Scene};
-use crate::shape::{Hit, Shape};
+use crate::shape::{Candidate, Hit, Shape};
 use crate::texture::scalar;
 use crate::vec3::{Rgb, Vec3};
 
@@ -61,6 +61,9 @@ pub struct Stats {
     pub unmatched_exits: u64,
     /// Rays stopped after crossing [`MAX_CROSSINGS`] false interfaces or transparent shadow surfaces.
     pub crossing_limit_hits: u64,
+    /// Shadow rays not cast because the light's unshadowed contribution at the point is 0: the shadow
+    /// ray could not change the image.
+    pub shadow_rays_skipped: u64,
     /// Pixels whose trace stopped at [`MAX_RAYS_PER_PIXEL`] ray segments with rays still pending (those
     /// are dropped).
     pub ray_limit_hits: u64,
@@ -92,6 +95,7 @@ impl Stats {
         self.unmatched_exits += o.unmatched_exits;
         self.crossing_limit_hits += o.crossing_limit_hits;
         self.ray_limit_hits += o.ray_limit_hits;
+        self.shadow_rays_skipped += o.shadow_rays_skipped;
         self.non_finite_samples += o.non_finite_samples;
         self.saturations += o.saturations;
         self.max_ray_stack = self.max_ray_stack.max(o.max_ray_stack);
@@ -272,6 +276,7 @@ pub struct Renderer<'s, 'a, R, const RAYS: usize = 16, const MEDIA: usize = 8> {
     bvh: Option<Bvh<'s, R>>,
     features: Features,
     radiance_bound: R,
+    skip_dark_lights: bool,
 }
 
 fn finite_non_negative<R: Real>(c: Rgb<R>) -> bool {
@@ -318,6 +323,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             bvh: None,
             features,
             radiance_bound,
+            skip_dark_lights: true,
         })
     }
 
@@ -338,6 +344,13 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     /// Uses `bvh` whatever the scene's size (benchmarks compare it with the flat list this way).
     pub fn force_bvh(&mut self, bvh: Bvh<'s, R>) {
         self.bvh = Some(bvh);
+    }
+
+    /// Whether shadow rays toward a light whose unshadowed light at the point is 0 are skipped (the
+    /// default; see [`Stats::shadow_rays_skipped`]). The image is the same either way: turning it off
+    /// only measures what the skipping saves.
+    pub fn set_shadow_skipping(&mut self, on: bool) {
+        self.skip_dark_lights = on;
     }
 
     /// True when queries go through a BVH rather than the flat list.
@@ -421,18 +434,52 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     /// The nearest hit along `ray` with `t < t_max`, and the index of the object hit.
     #[inline]
     pub fn intersect(&self, ray: &Ray<R>, t_max: R) -> Option<(Hit<R>, usize)> {
+        self.intersect_until(ray, t_max, |_| false)
+    }
+
+    /// [`Renderer::intersect`] that stops at the first hit on an object for which `stop(index)` holds
+    /// (see [`Bvh::intersect_until`]).
+    #[inline]
+    fn intersect_until(
+        &self,
+        ray: &Ray<R>,
+        t_max: R,
+        stop: impl Fn(usize) -> bool,
+    ) -> Option<(Hit<R>, usize)> {
         if let Some(bvh) = &self.bvh {
-            return bvh.intersect(self.scene.objects, ray, t_max);
+            return bvh.intersect_until(self.scene.objects, ray, t_max, stop);
         }
-        let mut best: Option<(Hit<R>, usize)> = None;
+        let objects = self.scene.objects;
+        let done = |best: Option<(Candidate<R>, usize)>| {
+            best.and_then(|(c, i)| Some((objects[i].shape.complete(ray, c)?, i)))
+        };
+        let mut best: Option<(Candidate<R>, usize)> = None;
         let mut t_max = t_max;
-        for (i, o) in self.scene.objects.iter().enumerate() {
-            if let Some(h) = o.shape.intersect(ray, t_max) {
-                t_max = h.t;
-                best = Some((h, i));
+        for (i, o) in objects.iter().enumerate() {
+            if let Some(c) = o.shape.candidate(ray, t_max) {
+                if stop(i) {
+                    return done(Some((c, i)));
+                }
+                t_max = c.t();
+                best = Some((c, i));
             }
         }
-        best
+        done(best)
+    }
+
+    /// True when object `obj` blocks light wherever it is hit: its material (or both materials it
+    /// selects between) has no dielectric lobe.
+    #[inline]
+    fn opaque(&self, obj: usize) -> bool {
+        let materials = self.scene.materials;
+        let m = &materials[self.scene.objects[obj].material as usize];
+        match m.selection() {
+            None => m.dielectric().is_none(),
+            Some(sel) => sel
+                .materials
+                .iter()
+                .all(|&j| materials[j as usize].dielectric().is_none()),
+        }
     }
 
     /// Traces one primary ray and returns its radiance (finite, not negative).
@@ -754,6 +801,12 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     }
 
     /// Lambert and highlight light from every unshadowed light, before the path throughput.
+    ///
+    /// Each light's unshadowed terms (`kd cos` per Lambert lobe, `ks (R . V)^e` per highlight) are formed
+    /// first; the shadow ray can only scale them by a transmittance in `[0, 1]`, so where they are all 0
+    /// (a highlight of a large exponent away from its peak underflows to exactly 0; a black lobe) the
+    /// light cannot add anything and its shadow ray is skipped, counted in
+    /// [`Stats::shadow_rays_skipped`]. The sum is then formed exactly as it would be without the test.
     fn direct_light(
         &self,
         mat: &Material<R>,
@@ -765,6 +818,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     ) -> Rgb<R> {
         let mut out = Rgb::BLACK;
         let wo = -ray.d;
+        let components = mat.components();
         for light in self.scene.lights {
             let to_light = light.position - h.p;
             let dist = to_light.length();
@@ -776,24 +830,41 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             if !(cos > R::ZERO) {
                 continue;
             }
-            let origin = offset_ray_origin(h.p, h.p_error, h.n, l);
-            let tr = self.shadow(origin, light.position, media, stats);
-            if tr.is_black() {
-                continue;
-            }
-            let cl = light.intensity * tr;
-            for c in mat.components() {
+            let mut terms = [R::ZERO; crate::material::MAX_COMPONENTS];
+            let mut lit = false;
+            for (t, c) in terms.iter_mut().zip(components) {
                 match c.lobe {
-                    Lobe::Lambert { color, .. } => out += cl * color * (c.weight * cos),
+                    Lobe::Lambert { color, .. } => {
+                        *t = c.weight * cos;
+                        lit |= *t > R::ZERO && !color.is_black();
+                    }
                     Lobe::Highlight { exponent } => {
                         let r = nf * (cos * R::TWO) - l;
                         // At most 1 for unit vectors; clamped so that rounding cannot grow it
                         // through a large exponent.
                         let s = r.dot(wo).min(R::ONE);
                         if s > R::ZERO {
-                            out += cl * (c.weight * phong_power(s, exponent));
+                            *t = c.weight * phong_power(s, exponent);
+                            lit |= *t > R::ZERO;
                         }
                     }
+                    _ => {}
+                }
+            }
+            if self.skip_dark_lights && (!lit || light.intensity.is_black()) {
+                stats.shadow_rays_skipped += 1;
+                continue;
+            }
+            let origin = offset_ray_origin(h.p, h.p_error, h.n, l);
+            let tr = self.shadow(origin, light.position, media, stats);
+            if tr.is_black() {
+                continue;
+            }
+            let cl = light.intensity * tr;
+            for (&t, c) in terms.iter().zip(components) {
+                match c.lobe {
+                    Lobe::Lambert { color, .. } => out += cl * color * t,
+                    Lobe::Highlight { .. } => out += cl * t,
                     _ => {}
                 }
             }
@@ -831,7 +902,13 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             let ray = Ray::new(o, dir);
             stats.shadow_rays += 1;
             let hit = if self.features.refraction {
-                self.intersect(&ray, dist)
+                // Any opaque occluder ends the query, whichever is nearest: only transparent surfaces
+                // need to be met in order.
+                let hit = self.intersect_until(&ray, dist, |obj| self.opaque(obj));
+                if hit.is_some_and(|(_, obj)| self.opaque(obj)) {
+                    return Rgb::BLACK;
+                }
+                hit
             } else {
                 return if self.any_hit(&ray, dist) {
                     Rgb::BLACK
@@ -883,7 +960,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         self.scene
             .objects
             .iter()
-            .any(|o| o.shape.intersect(ray, t_max).is_some())
+            .any(|o| o.shape.candidate(ray, t_max).is_some())
     }
 }
 

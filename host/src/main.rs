@@ -455,6 +455,7 @@ fn format_stats(s: &Stats, numeric: &str, w: u32, h: u32, elapsed: std::time::Du
         "render: {w}x{h} {numeric}, {:.3} s, {rays} rays ({rate:.2} M rays/s)\n\
          rays: primary {}, reflection {}, refraction {}, shadow {}\n\
          pruned: by depth {}, by contribution {}\n\
+         skipped: {} shadow rays toward lights that could add nothing ({:.1}% of {} wanted)\n\
          media: false interfaces {}, total internal reflections {}, unmatched exits {}\n\
          stacks: deepest ray stack {}, deepest IOR stack {}\n\
          overflows: ray stack {}, IOR stack {}, crossing limit {}, ray limit {}, non-finite samples {}, \
@@ -466,6 +467,9 @@ fn format_stats(s: &Stats, numeric: &str, w: u32, h: u32, elapsed: std::time::Du
         s.shadow_rays,
         s.pruned_depth,
         s.pruned_contribution,
+        s.shadow_rays_skipped,
+        percent(s.shadow_rays_skipped, s.shadow_rays_skipped + s.shadow_rays),
+        s.shadow_rays_skipped + s.shadow_rays,
         s.false_interfaces,
         s.total_internal_reflections,
         s.unmatched_exits,
@@ -478,6 +482,15 @@ fn format_stats(s: &Stats, numeric: &str, w: u32, h: u32, elapsed: std::time::Du
         s.non_finite_samples,
         s.saturations,
     )
+}
+
+/// `part` as a percentage of `whole` (0 when `whole` is 0).
+fn percent(part: u64, whole: u64) -> f64 {
+    if whole == 0 {
+        0.0
+    } else {
+        part as f64 * 100.0 / whole as f64
+    }
 }
 
 fn describe<R: Real>(file: &str, parsed: &LoadedScene<'_, R>, f: Features, bvh: bool) -> String {
@@ -576,6 +589,20 @@ fn describe<R: Real>(file: &str, parsed: &LoadedScene<'_, R>, f: Features, bvh: 
     }
     if !f.mirrors && !f.refraction {
         skipped.push("nothing reflects or refracts: primary rays only");
+    }
+    if !f.textures {
+        skipped.push("no textures: no texture lookups, uv never computed");
+    }
+    if scene.sky.is_none() {
+        skipped.push("no sky: constant background");
+    }
+    if f.refraction {
+        skipped.push("shadow rays stop at the first opaque occluder, whichever is nearest");
+    }
+    if f.shadows {
+        skipped.push(
+            "shadow rays toward a light whose unshadowed light at the point is 0 (render --stats counts them)",
+        );
     }
     out.push_str("skipped:\n");
     if skipped.is_empty() {

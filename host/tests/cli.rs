@@ -452,3 +452,50 @@ fn a_bad_nff_file_is_located() {
         "{err}"
     );
 }
+
+#[test]
+fn info_and_stats_say_what_the_peers_skip() {
+    let tiny = example("peers/tinyraytracer.snl");
+    let o = snell(&["info", &tiny]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(
+        out.contains("  shadow rays stop at the first opaque occluder, whichever is nearest\n"),
+        "{out}"
+    );
+    assert!(out.contains("  no sky: constant background\n"), "{out}");
+    let o = snell(&["info", &example("peers/business-card.snl")]);
+    let out = stdout(&o);
+    assert!(!out.contains("no sky"), "{out}");
+    assert!(out.contains("no dielectrics: IOR stack unused"), "{out}");
+    // The mirror ball's highlight of exponent 1425 is exactly 0 at most of its points: those shadow
+    // rays are skipped and counted.
+    let dir = tmp("skipped");
+    let png = dir.join("t.png");
+    let o = snell(&[
+        "render",
+        &tiny,
+        "-o",
+        png.to_str().unwrap(),
+        "--size",
+        "64x48",
+        "--stats",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    let line = err
+        .lines()
+        .find(|l| l.starts_with("skipped: "))
+        .unwrap_or_else(|| panic!("{err}"));
+    let n: u64 = line["skipped: ".len()..]
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(n > 0, "{line}");
+    assert!(
+        line.contains("shadow rays toward lights that could add nothing"),
+        "{line}"
+    );
+}
