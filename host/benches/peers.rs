@@ -1,0 +1,226 @@
+//! The peer replicas against their figures (issue 8): the tinyraytracer scene at 1024x768, the business
+//! card at 320x240 and SPD balls2 at 512x512, in f32, one thread, parse and BVH build outside the timed
+//! loop; then the same renders on two threads. The runs are interleaved (each round renders every scene
+//! once in every configuration), so that the load of a shared machine falls on all of them alike, and the
+//! table shows medians, the two-thread speed-up as the median of each round's ratio, and the load average
+//! before and after.
+//!
+//! One-thread renders are timed twice: wall clock, and the CPU time of the rendering thread
+//! (`CLOCK_THREAD_CPUTIME_ID`), which other processes on a shared machine do not inflate (only
+//! their effect on caches and frequency remains).
+//!
+//! `cargo bench -p snell-host --bench peers [-- --rounds N]` (default 15 rounds).
+
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use snell_core::{Renderer, Rgb, Stats};
+use snell_host::{render_image, with_scene, AccelStorage, RenderOptions};
+
+/// One peer workload.
+struct Peer {
+    name: &'static str,
+    file: &'static str,
+    width: u32,
+    height: u32,
+    /// The issue's target for one thread, in milliseconds.
+    target_ms: f64,
+}
+
+const PEERS: [Peer; 3] = [
+    Peer {
+        name: "tinyraytracer",
+        file: "examples/scenes/peers/tinyraytracer.snl",
+        width: 1024,
+        height: 768,
+        target_ms: 499.0 / 3.0,
+    },
+    Peer {
+        name: "business card",
+        file: "examples/scenes/peers/business-card.snl",
+        width: 320,
+        height: 240,
+        target_ms: 11.2 / 2.0,
+    },
+    Peer {
+        name: "balls2",
+        file: "tests/data/nff/balls2.nff",
+        width: 512,
+        height: 512,
+        target_ms: 850.0 / 5.0,
+    },
+];
+
+/// Renders the whole image on this thread, span by span, as a single-threaded host or a device does.
+fn render_here(r: &Renderer<'_, '_, f32>, w: u32, h: u32) -> Stats {
+    let rays = r.camera_rays(w, h).expect("peer cameras are valid");
+    let mut row = vec![Rgb::BLACK; w as usize];
+    let mut stats = Stats::default();
+    for y in 0..h {
+        r.render_span(&rays, 0, y, &mut row, &mut stats);
+    }
+    std::hint::black_box(&row);
+    stats
+}
+
+/// CPU time consumed by this thread so far.
+fn thread_cpu() -> Duration {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes one timespec through a pointer to a live local.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    assert_eq!(rc, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID)");
+    Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32)
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
+    }
+}
+
+fn loadavg() -> String {
+    std::fs::read_to_string("/proc/loadavg")
+        .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
+        .unwrap_or_else(|_| "unknown".into())
+}
+
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
+
+/// Per peer: one-thread times, `render_image` times on one and on two threads.
+#[derive(Default)]
+struct Times {
+    here: Vec<f64>,
+    cpu: Vec<f64>,
+    cpu_noskip: Vec<f64>,
+    pool1: Vec<f64>,
+    pool2: Vec<f64>,
+    ratio: Vec<f64>,
+    stats: Stats,
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let rounds = args
+        .iter()
+        .position(|a| a == "--rounds")
+        .and_then(|i| args.get(i + 1))
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(15usize);
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let texts: Vec<String> = PEERS
+        .iter()
+        .map(|p| std::fs::read_to_string(root.join(p.file)).expect("peer scene file"))
+        .collect();
+    let load_before = loadavg();
+    let mut times: Vec<Times> = PEERS.iter().map(|_| Times::default()).collect();
+    with_scene::<f32, _>(PEERS[0].file, &texts[0], |s0| {
+        with_scene::<f32, _>(PEERS[1].file, &texts[1], |s1| {
+            with_scene::<f32, _>(PEERS[2].file, &texts[2], |s2| {
+                let mut a0 = AccelStorage::new();
+                let mut a1 = AccelStorage::new();
+                let mut a2 = AccelStorage::new();
+                let renderers = [
+                    a0.renderer(PEERS[0].file, &s0.scene)?,
+                    a1.renderer(PEERS[1].file, &s1.scene)?,
+                    a2.renderer(PEERS[2].file, &s2.scene)?,
+                ];
+                // One warm-up round, not counted.
+                for round in 0..=rounds {
+                    for ((p, r), t) in PEERS.iter().zip(&renderers).zip(&mut times) {
+                        let (start, cpu0) = (Instant::now(), thread_cpu());
+                        let stats = render_here(r, p.width, p.height);
+                        let (here, cpu) = (ms(start.elapsed()), ms(thread_cpu() - cpu0));
+                        // The same render casting every shadow ray: what the skipping saves.
+                        let mut all = *r;
+                        all.set_shadow_skipping(false);
+                        let cpu1 = thread_cpu();
+                        render_here(&all, p.width, p.height);
+                        let noskip = ms(thread_cpu() - cpu1);
+                        let opts = |n| RenderOptions {
+                            threads: Some(n),
+                            progress: false,
+                        };
+                        let start = Instant::now();
+                        let one = render_image(r, p.width, p.height, opts(1)).expect("render");
+                        let pool1 = ms(start.elapsed());
+                        let start = Instant::now();
+                        let two = render_image(r, p.width, p.height, opts(2)).expect("render");
+                        let pool2 = ms(start.elapsed());
+                        assert_eq!(one.0, two.0, "{}: two threads changed the image", p.name);
+                        if round > 0 {
+                            t.here.push(here);
+                            t.cpu.push(cpu);
+                            t.cpu_noskip.push(noskip);
+                            t.pool1.push(pool1);
+                            t.pool2.push(pool2);
+                            t.ratio.push(pool1 / pool2);
+                            t.stats = stats;
+                        }
+                    }
+                }
+                Ok(())
+            })
+        })
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    let load_after = loadavg();
+    println!(
+        "peers, f32, {rounds} interleaved rounds; load average before {load_before}, after {load_after}"
+    );
+    println!();
+    println!(
+        "| peer | shadow rays skipped | CPU time, every shadow ray cast | with skipping | ratio |"
+    );
+    println!("|---|---:|---:|---:|---:|");
+    for (p, t) in PEERS.iter().zip(&mut times) {
+        let (all, skip) = (median(&mut t.cpu_noskip), median(&mut t.cpu));
+        println!(
+            "| {} | {} of {} | {:.2} ms | {:.2} ms | {:.2} |",
+            p.name,
+            t.stats.shadow_rays_skipped,
+            t.stats.shadow_rays_skipped + t.stats.shadow_rays,
+            all,
+            skip,
+            skip / all
+        );
+    }
+    println!();
+    println!(
+        "| peer | size | 1 thread, CPU time | 1 thread, wall (min-max) | target | met (CPU) | rays/pixel | 1 thread, pool | 2 threads | speed-up (median of rounds) |"
+    );
+    println!("|---|---|---:|---:|---:|---|---:|---:|---:|---:|");
+    for (p, t) in PEERS.iter().zip(&mut times) {
+        let (lo, hi) = (
+            t.here.iter().copied().fold(f64::INFINITY, f64::min),
+            t.here.iter().copied().fold(0.0, f64::max),
+        );
+        let here = median(&mut t.here);
+        let cpu = median(&mut t.cpu);
+        let rays = t.stats.total_rays() as f64 / t.stats.pixels.max(1) as f64;
+        println!(
+            "| {} | {}x{} | {:.2} ms | {:.2} ms ({:.2}-{:.2}) | {:.1} ms | {} | {:.2} | {:.2} ms | {:.2} ms | {:.2}x |",
+            p.name,
+            p.width,
+            p.height,
+            cpu,
+            here,
+            lo,
+            hi,
+            p.target_ms,
+            if cpu <= p.target_ms { "yes" } else { "no" },
+            rays,
+            median(&mut t.pool1),
+            median(&mut t.pool2),
+            median(&mut t.ratio),
+        );
+    }
+}
