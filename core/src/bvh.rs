@@ -299,7 +299,7 @@ impl<'a, R: Real> Bvh<'a, R> {
         ray: &Ray<R>,
         t_max: R,
     ) -> Option<(Hit<R>, usize)> {
-        self.intersect_until(objects, ray, t_max, |_| false)
+        self.intersect_until(objects, ray, t_max, &|_| false)
     }
 
     /// [`Bvh::intersect`] that stops at the first hit on an object for which `stop(index)` is true and
@@ -311,7 +311,7 @@ impl<'a, R: Real> Bvh<'a, R> {
         objects: &[Object<R>],
         ray: &Ray<R>,
         mut t_max: R,
-        stop: impl Fn(usize) -> bool,
+        stop: &dyn Fn(usize) -> bool,
     ) -> Option<(Hit<R>, usize)> {
         let mut best: Option<(Candidate<R>, usize)> = None;
         let done = |best: Option<(Candidate<R>, usize)>| {

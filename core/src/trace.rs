@@ -434,7 +434,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     /// The nearest hit along `ray` with `t < t_max`, and the index of the object hit.
     #[inline]
     pub fn intersect(&self, ray: &Ray<R>, t_max: R) -> Option<(Hit<R>, usize)> {
-        self.intersect_until(ray, t_max, |_| false)
+        self.intersect_until(ray, t_max, &|_| false)
     }
 
     /// [`Renderer::intersect`] that stops at the first hit on an object for which `stop(index)` holds
@@ -444,7 +444,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         &self,
         ray: &Ray<R>,
         t_max: R,
-        stop: impl Fn(usize) -> bool,
+        stop: &dyn Fn(usize) -> bool,
     ) -> Option<(Hit<R>, usize)> {
         if let Some(bvh) = &self.bvh {
             return bvh.intersect_until(self.scene.objects, ray, t_max, stop);
@@ -904,7 +904,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             let hit = if self.features.refraction {
                 // Any opaque occluder ends the query, whichever is nearest: only transparent surfaces
                 // need to be met in order.
-                let hit = self.intersect_until(&ray, dist, |obj| self.opaque(obj));
+                let hit = self.intersect_until(&ray, dist, &|obj| self.opaque(obj));
                 if hit.is_some_and(|(_, obj)| self.opaque(obj)) {
                     return Rgb::BLACK;
                 }

@@ -83,7 +83,11 @@ fn candidates_complete_to_the_same_hits() {
         for s in &shapes {
             let full = s.intersect(&ray, f64::INFINITY);
             let c = s.candidate(&ray, f64::INFINITY);
-            assert_eq!(c.map(|c| c.t()), full.map(|h| h.t), "ray {i} (seeded), {s:?}");
+            assert_eq!(
+                c.map(|c| c.t()),
+                full.map(|h| h.t),
+                "ray {i} (seeded), {s:?}"
+            );
             if let Some(c) = c {
                 assert_eq!(s.complete(&ray, c), full, "ray {i} (seeded), {s:?}");
                 hits += 1;
