@@ -1,4 +1,5 @@
-//! The numeric type of the tracer: one sealed trait, implemented for `f32` and `f64`.
+//! The numeric type of the tracer: one sealed trait, implemented for `f32`, for `f64` (feature `f64`) and
+//! for Q16.16 fixed point (`Fixed`, feature `fixed`).
 //!
 //! Every arithmetic operation the tracer performs goes through [`Real`]: the operators, square root,
 //! reciprocal, `exp`/`ln` for absorption, powers for highlights, constants, comparisons and the rounding-error
@@ -14,7 +15,9 @@ mod private {
     /// Seals [`super::Real`]: only this crate decides which numeric types the tracer supports.
     pub trait Sealed {}
     impl Sealed for f32 {}
+    #[cfg(feature = "f64")]
     impl Sealed for f64 {}
+    #[cfg(feature = "fixed")]
     impl Sealed for crate::fixed::Fixed {}
 }
 
@@ -30,7 +33,35 @@ pub struct Limits {
     pub min_feature: f64,
 }
 
-/// A real-number type the tracer can run on (`f32`, `f64`; fixed point later).
+/// How a numeric type's arithmetic rounds, as [`Real::ROUND_OFF`]: `bound(n, m)` bounds the error of `n`
+/// operations on values of size `m`. Floats: `gamma(n) m` (as [`Real::rounding_error`]), a sum counting
+/// one rounding and a three-term dot product three (pbrt's `gamma(3)`). Fixed point: half an LSB per
+/// rounded product, quotient or dot product whatever the magnitude, sums exact, a dot product one
+/// rounding ([`Real::rounding_error`] adds an LSB per rounding and one per unit of magnitude, for the
+/// quantised unit directions that hit-point bounds have to allow for).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RoundOff {
+    /// Unit roundoff `u` of relative rounding (0 for fixed point).
+    pub relative: f64,
+    /// Absolute rounding per operation (0 for floats).
+    pub absolute: f64,
+    /// Roundings a sum or difference counts for.
+    pub add: u32,
+    /// Roundings a three-term dot product ([`Real::dot3`]) counts for.
+    pub dot: u32,
+}
+
+impl RoundOff {
+    /// A bound on the error of `n` operations on values of size `magnitude`.
+    #[inline]
+    pub fn bound(self, n: u32, magnitude: f64) -> f64 {
+        let nu = n as f64 * self.relative;
+        nu / (1.0 - nu) * magnitude + n as f64 * self.absolute
+    }
+}
+
+/// A real-number type the tracer can run on: `f32`, `f64` (feature `f64`), `Fixed` (feature
+/// `fixed`).
 ///
 /// The trait is sealed: its error model ([`Real::rounding_error`]) is part of the tracer's robustness
 /// argument and has to be derived for each type, so it is not something downstream crates implement.
@@ -114,6 +145,19 @@ pub trait Real:
     fn norm3(v: [Self; 3]) -> Self {
         Self::dot3(v, v).sqrt()
     }
+    /// `sqrt(b^2 - a c)`, the root of the discriminant of `a t^2 + 2 b t + c = 0`, or `None` when it is
+    /// negative. Fixed point forms `b^2 - a c` exactly in 64 bits and takes its integer square root: for
+    /// coefficients of a few hundred LSB both products are below one LSB in Q16.16, yet their difference's
+    /// square root has all its bits.
+    #[inline(always)]
+    fn sqrt_discriminant(a: Self, b: Self, c: Self) -> Option<Self> {
+        let d = b * b - a * c;
+        if d < Self::ZERO {
+            None
+        } else {
+            Some(d.sqrt())
+        }
+    }
     /// True when `v` converts to this type without overflow (to a finite value for floats, within range
     /// for fixed point).
     fn representable(v: f64) -> bool {
@@ -146,6 +190,9 @@ pub trait Real:
     /// For floats this is pbrt's `gamma(n) * magnitude` with `gamma(n) = n u / (1 - n u)` and `u` the unit
     /// roundoff (half an ULP of 1). Shapes build their hit-point error bounds from it.
     fn rounding_error(n: u32, magnitude: Self) -> Self;
+    /// How this type's arithmetic rounds, for error analyses that carry their inputs' errors themselves
+    /// and are evaluated in `f64` (the cone's root bounds); see [`RoundOff`].
+    const ROUND_OFF: RoundOff;
 
     /// The smaller of two values (NaN-free inputs assumed; returns `other` if `self` is NaN).
     #[inline(always)]
@@ -254,6 +301,12 @@ macro_rules! float_real {
             fn next_down(self) -> Self {
                 <$t>::next_down(self)
             }
+            const ROUND_OFF: RoundOff = RoundOff {
+                relative: <$t>::EPSILON as f64 * 0.5,
+                absolute: 0.0,
+                add: 1,
+                dot: 3,
+            };
             #[inline(always)]
             fn rounding_error(n: u32, magnitude: Self) -> Self {
                 let nu = n as $t * (<$t>::EPSILON * 0.5);
@@ -273,6 +326,7 @@ float_real!(
     powf,
     floorf
 );
+#[cfg(feature = "f64")]
 float_real!(f64, "f64", u32::MAX, sqrt, exp, log, pow, floor);
 
 /// Tangent in `f64`, for set-up code (camera) that runs once per image, not per ray.

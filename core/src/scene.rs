@@ -5,6 +5,7 @@ use crate::optics::FresnelModel;
 use crate::ray::Ray;
 use crate::real::{tan_f64, Real};
 use crate::sample::Antialias;
+use crate::setup;
 use crate::shape::Shape;
 use crate::texture::{Texture, TriangleUv};
 use crate::vec3::{Rgb, Vec3};
@@ -181,12 +182,10 @@ impl<R: Real> Camera<R> {
             _ => return Err(CameraError::GridTooFine { max_positions }),
         };
         // Set-up in f64: it runs once per image.
-        let eye = Vec3::<f64>::from_f64(self.eye.to_f64());
-        let at = Vec3::<f64>::from_f64(self.look_at.to_f64());
-        let up = Vec3::<f64>::from_f64(self.up.to_f64());
-        let fwd = (at - eye).try_normalize().ok_or(CameraError::NoDirection)?;
-        let right = fwd.cross(up).try_normalize().ok_or(CameraError::BadUp)?;
-        let up = right.cross(fwd);
+        let (eye, at, up) = (self.eye.to_f64(), self.look_at.to_f64(), self.up.to_f64());
+        let fwd = setup::try_normalize(setup::sub(at, eye)).ok_or(CameraError::NoDirection)?;
+        let right = setup::try_normalize(setup::cross(fwd, up)).ok_or(CameraError::BadUp)?;
+        let up = setup::cross(right, fwd);
         let (w, h) = (width as f64, height as f64);
         let (sx, sy, den_x, den_y) = match self.fov {
             FieldOfView::Vertical(deg) => {
@@ -219,12 +218,11 @@ impl<R: Real> Camera<R> {
             GridPoints::Centres => (nw - 1, nh - 1),
             GridPoints::Corners => (nw, nh),
         };
-        let cvt = |v: Vec3<f64>| Vec3::<R>::from_f64(v.to_f64());
         Ok(CameraRays {
             eye: self.eye,
-            fwd: cvt(fwd),
-            right: cvt(right * sx),
-            up: cvt(up * sy),
+            fwd: Vec3::from_f64(fwd),
+            right: Vec3::from_f64(setup::scale(right, sx)),
+            up: Vec3::from_f64(setup::scale(up, sy)),
             off_x: R::from_u32(off_x),
             off_y: R::from_u32(off_y),
             den_x: R::from_u32(den_x),
@@ -243,6 +241,120 @@ impl<R: Real> CameraRays<R> {
         let d = self.fwd + self.right * u + self.up * v;
         Ray::new(self.eye, d.normalize())
     }
+}
+
+/// A sky: radiance that depends on the direction of a ray that hits nothing, added to
+/// [`Scene::background`]: `color * (1 - d . up)^exponent` for a unit direction `d` (so `(0, 0, 0)` at
+/// the zenith, `color` at the horizon and up to `2^exponent * color` straight down). Heckbert's business
+/// card has `(0.7, 0.2, 0.5) (1 - d_z)^4` over a base of `(0.1, 0, 0.3)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sky<R> {
+    color: Rgb<R>,
+    up: Vec3<R>,
+    exponent: u8,
+}
+
+impl<R: Real> Sky<R> {
+    /// The largest exponent: `2^16` times the colour straight down is as far as the base `1 - d . up`
+    /// in `[0, 2]` should be raised (Q16.16 fixed point saturates above 32767).
+    pub const MAX_EXPONENT: u8 = 16;
+
+    /// A sky of `color` with the zenith along `up` (normalised here).
+    ///
+    /// # Errors
+    /// [`SkyError`] when `color` is negative or not finite, `up` is zero or not finite, or `exponent`
+    /// exceeds [`Sky::MAX_EXPONENT`].
+    pub fn new(color: Rgb<R>, up: Vec3<R>, exponent: u8) -> Result<Self, SkyError> {
+        let colour_ok =
+            color.is_finite() && color.r >= R::ZERO && color.g >= R::ZERO && color.b >= R::ZERO;
+        if !colour_ok {
+            return Err(SkyError::BadColor);
+        }
+        if exponent > Self::MAX_EXPONENT {
+            return Err(SkyError::BadExponent);
+        }
+        if !up.is_finite() {
+            return Err(SkyError::BadUp);
+        }
+        let up = up.try_normalize().ok_or(SkyError::BadUp)?;
+        Ok(Self {
+            color,
+            up,
+            exponent,
+        })
+    }
+
+    /// The colour at the horizon.
+    pub fn color(&self) -> Rgb<R> {
+        self.color
+    }
+
+    /// The unit direction of the zenith.
+    pub fn up(&self) -> Vec3<R> {
+        self.up
+    }
+
+    /// The exponent.
+    pub fn exponent(&self) -> u8 {
+        self.exponent
+    }
+
+    /// The sky's radiance in unit direction `d` (not counting the background it is added to); never
+    /// negative.
+    #[inline]
+    pub fn radiance(&self, d: Vec3<R>) -> Rgb<R> {
+        // `1 - d . up` is in [0, 2] for unit vectors; clamped so that rounding cannot make it negative
+        // (an odd exponent would then give negative light).
+        let base = (R::ONE - d.dot(self.up)).clamp_to(R::ZERO, R::TWO);
+        self.color * powi(base, u32::from(self.exponent))
+    }
+
+    /// The largest radiance of any direction: `2^exponent` times the brightest channel.
+    pub fn bound(&self) -> R {
+        self.color.max_channel() * powi(R::TWO, u32::from(self.exponent))
+    }
+}
+
+/// Why a [`Sky`] cannot be made.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SkyError {
+    /// The colour is negative or not finite.
+    BadColor,
+    /// The up direction is zero or not finite.
+    BadUp,
+    /// The exponent exceeds [`Sky::MAX_EXPONENT`].
+    BadExponent,
+}
+
+impl core::fmt::Display for SkyError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            SkyError::BadColor => "sky colour must be finite and not negative",
+            SkyError::BadUp => "sky up direction must be finite and not zero",
+            SkyError::BadExponent => "sky exponent must be 0 to 16",
+        })
+    }
+}
+
+impl core::error::Error for SkyError {}
+
+/// `x^n` by repeated squaring (exact for small powers of two, and in fixed point more accurate than
+/// `powf`).
+#[inline]
+pub(crate) fn powi<R: Real>(x: R, n: u32) -> R {
+    let mut n = n;
+    let mut base = x;
+    let mut acc = R::ONE;
+    while n > 0 {
+        if n & 1 == 1 {
+            acc *= base;
+        }
+        n >>= 1;
+        if n > 0 {
+            base *= base;
+        }
+    }
+    acc
 }
 
 /// Render settings that belong to a scene.
@@ -276,8 +388,11 @@ impl<R: Real> Default for RenderSettings<R> {
 pub struct Scene<'a, R> {
     /// The camera.
     pub camera: Camera<R>,
-    /// Radiance of rays that hit nothing.
+    /// Radiance of rays that hit nothing (the whole of it when [`Scene::sky`] is `None`).
     pub background: Rgb<R>,
+    /// A direction-dependent sky added to [`Scene::background`] (`None` from [`Scene::new`]: a constant
+    /// background costs one branch per miss).
+    pub sky: Option<Sky<R>>,
     /// Ambient light, scaled by each Lambert lobe's `ka`.
     pub ambient: Rgb<R>,
     /// Index of refraction of the medium the camera and everything else sit in.
@@ -311,8 +426,8 @@ impl<R: Real> Default for Camera<R> {
 }
 
 impl<'a, R: Real> Scene<'a, R> {
-    /// A scene of the given storage with default camera and settings, black background, no ambient light,
-    /// no textures.
+    /// A scene of the given storage with default camera and settings, black background, no sky, no ambient
+    /// light, no textures.
     pub fn new(
         objects: &'a [Object<R>],
         materials: &'a [Material<R>],
@@ -321,6 +436,7 @@ impl<'a, R: Real> Scene<'a, R> {
         Self {
             camera: Camera::default(),
             background: Rgb::BLACK,
+            sky: None,
             ambient: Rgb::BLACK,
             outside_ior: R::ONE,
             objects,
@@ -329,6 +445,64 @@ impl<'a, R: Real> Scene<'a, R> {
             textures: &[],
             triangle_uvs: &[],
             settings: RenderSettings::default(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sky_gradient_from_zenith_to_nadir() {
+        let sky = Sky::new(Rgb::new(0.7, 0.2, 0.5), Vec3::new(0.0, 0.0, 3.0), 4).unwrap();
+        assert_eq!(sky.up(), Vec3::new(0.0, 0.0, 1.0));
+        assert_eq!(sky.radiance(Vec3::new(0.0, 0.0, 1.0)), Rgb::BLACK);
+        assert_eq!(
+            sky.radiance(Vec3::new(0.0, 1.0, 0.0)),
+            Rgb::new(0.7, 0.2, 0.5)
+        );
+        assert_eq!(
+            sky.radiance(Vec3::new(0.0, 0.0, -1.0)),
+            Rgb::new(11.2, 3.2, 8.0)
+        );
+        assert_eq!(sky.bound(), 0.7 * 16.0);
+        // Rounding beyond the zenith cannot make an odd power negative.
+        let odd = Sky::new(Rgb::splat(1.0f32), Vec3::new(0.0, 0.0, 1.0), 3).unwrap();
+        let d = Vec3::new(0.0, 0.0, 1.0f32.next_up());
+        assert_eq!(odd.radiance(d), Rgb::BLACK);
+    }
+
+    #[test]
+    fn sky_refuses_bad_values() {
+        let up = Vec3::new(0.0, 1.0, 0.0);
+        assert_eq!(
+            Sky::new(Rgb::new(-0.1, 0.0, 0.0), up, 1),
+            Err(SkyError::BadColor)
+        );
+        assert_eq!(
+            Sky::new(Rgb::new(f64::NAN, 0.0, 0.0), up, 1),
+            Err(SkyError::BadColor)
+        );
+        assert_eq!(
+            Sky::new(Rgb::splat(1.0), Vec3::ZERO, 1),
+            Err(SkyError::BadUp)
+        );
+        assert_eq!(
+            Sky::new(Rgb::splat(1.0), Vec3::new(f64::INFINITY, 0.0, 0.0), 1),
+            Err(SkyError::BadUp)
+        );
+        assert_eq!(
+            Sky::new(Rgb::splat(1.0), up, 17),
+            Err(SkyError::BadExponent)
+        );
+        assert!(Sky::new(Rgb::splat(1.0), up, 16).is_ok());
+    }
+
+    #[test]
+    fn powi_is_repeated_multiplication() {
+        for n in 0..20u32 {
+            assert_eq!(powi(1.5f64, n), 1.5f64.powi(n as i32), "n = {n}");
         }
     }
 }

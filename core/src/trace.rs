@@ -9,16 +9,18 @@
 
 use heapless::Vec as HVec;
 
+#[cfg(feature = "bvh")]
 use crate::bvh::Bvh;
+use crate::feature::{BuildFeature, DIELECTRICS, IMAGE_TEXTURES, TEXTURES};
 use crate::material::{Lobe, Material, TextureTarget};
 use crate::media::{priority, IorStack};
 use crate::optics::{beer_lambert, reflect, refract, Interface};
 use crate::ray::{offset_ray_origin, Ray};
 use crate::real::Real;
 use crate::sample::{AntialiasError, SpanState};
-use crate::scene::{CameraError, CameraRays, Scene};
-use crate::shape::{Hit, Shape};
-use crate::texture::scalar;
+use crate::scene::{powi, CameraError, CameraRays, Scene};
+use crate::shape::{Candidate, Hit, Shape};
+use crate::texture::{scalar, Texture};
 use crate::vec3::{Rgb, Vec3};
 
 /// What kind of ray a query was.
@@ -62,6 +64,9 @@ pub struct Stats {
     pub unmatched_exits: u64,
     /// Rays stopped after crossing [`MAX_CROSSINGS`] false interfaces or transparent shadow surfaces.
     pub crossing_limit_hits: u64,
+    /// Shadow rays not cast because the light's unshadowed contribution at the point is 0: the shadow
+    /// ray could not change the image.
+    pub shadow_rays_skipped: u64,
     /// Pixels whose trace stopped at [`MAX_RAYS_PER_PIXEL`] ray segments with rays still pending (those
     /// are dropped).
     pub ray_limit_hits: u64,
@@ -93,6 +98,7 @@ impl Stats {
         self.unmatched_exits += o.unmatched_exits;
         self.crossing_limit_hits += o.crossing_limit_hits;
         self.ray_limit_hits += o.ray_limit_hits;
+        self.shadow_rays_skipped += o.shadow_rays_skipped;
         self.non_finite_samples += o.non_finite_samples;
         self.saturations += o.saturations;
         self.max_ray_stack = self.max_ray_stack.max(o.max_ray_stack);
@@ -231,6 +237,14 @@ pub enum SceneError {
     BadSelect(usize),
     /// Entry `i` of the triangle `uv` table is out of order, names no triangle, or is not finite.
     BadTriangleUv(usize),
+    /// Material `material` needs `feature`, which this build of snell-core leaves out: rendered without
+    /// it, the scene would be wrong.
+    Disabled {
+        /// The feature the material needs.
+        feature: BuildFeature,
+        /// Material index.
+        material: usize,
+    },
     /// Background, ambient, outside medium or minimum contribution out of range.
     BadSettings,
     /// The camera cannot produce rays.
@@ -253,6 +267,13 @@ impl core::fmt::Display for SceneError {
                 f,
                 "material {i} selects a material that does not exist or is itself a selection"
             ),
+            SceneError::Disabled { feature, material } => write!(
+                f,
+                "material {material} uses {}, which this build leaves out (snell-core without its \
+                 `{}` feature)",
+                feature.what(),
+                feature.name()
+            ),
             SceneError::BadTriangleUv(i) => write!(
                 f,
                 "triangle uv entry {i} is out of order, names no triangle or is not finite"
@@ -273,9 +294,11 @@ impl core::error::Error for SceneError {}
 #[derive(Clone, Copy, Debug)]
 pub struct Renderer<'s, 'a, R, const RAYS: usize = 16, const MEDIA: usize = 8> {
     scene: &'s Scene<'a, R>,
+    #[cfg(feature = "bvh")]
     bvh: Option<Bvh<'s, R>>,
     features: Features,
     radiance_bound: R,
+    skip_dark_lights: bool,
 }
 
 fn finite_non_negative<R: Real>(c: Rgb<R>) -> bool {
@@ -305,6 +328,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                 return Err(SceneError::BadLight(i));
             }
         }
+        check_build(scene)?;
         check_textures(scene)?;
         let s = &scene.settings;
         let settings_ok = finite_non_negative(scene.background)
@@ -320,9 +344,11 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         let (features, radiance_bound) = analyse(scene);
         Ok(Self {
             scene,
+            #[cfg(feature = "bvh")]
             bvh: None,
             features,
             radiance_bound,
+            skip_dark_lights: true,
         })
     }
 
@@ -332,6 +358,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     ///
     /// # Errors
     /// As for [`Renderer::new`].
+    #[cfg(feature = "bvh")]
     pub fn with_bvh(scene: &'s Scene<'a, R>, bvh: Bvh<'s, R>) -> Result<Self, SceneError> {
         let mut r = Self::new(scene)?;
         if scene.objects.len() > FLAT_LIST_MAX {
@@ -341,13 +368,28 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     }
 
     /// Uses `bvh` whatever the scene's size (benchmarks compare it with the flat list this way).
+    #[cfg(feature = "bvh")]
     pub fn force_bvh(&mut self, bvh: Bvh<'s, R>) {
         self.bvh = Some(bvh);
     }
 
+    /// Whether shadow rays toward a light whose unshadowed light at the point is 0 are skipped (the
+    /// default; see [`Stats::shadow_rays_skipped`]). The image is the same either way: turning it off
+    /// only measures what the skipping saves.
+    pub fn set_shadow_skipping(&mut self, on: bool) {
+        self.skip_dark_lights = on;
+    }
+
     /// True when queries go through a BVH rather than the flat list.
+    #[cfg(feature = "bvh")]
     pub fn uses_bvh(&self) -> bool {
         self.bvh.is_some()
+    }
+
+    /// True when queries go through a BVH rather than the flat list: never, without the feature `bvh`.
+    #[cfg(not(feature = "bvh"))]
+    pub fn uses_bvh(&self) -> bool {
+        false
     }
 
     /// The scene.
@@ -358,6 +400,28 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     /// What the scene uses.
     pub fn features(&self) -> Features {
         self.features
+    }
+
+    // What the scene uses and this build renders. A feature left out of the build is a constant `false`
+    // here, so the branches on these fold away and the code behind them is not linked; `Renderer::new`
+    // has refused the scenes that would need it.
+
+    /// Some material refracts (feature `dielectrics`).
+    #[inline(always)]
+    fn refracts(&self) -> bool {
+        DIELECTRICS && self.features.refraction
+    }
+
+    /// Some medium absorbs (feature `dielectrics`).
+    #[inline(always)]
+    fn absorbs(&self) -> bool {
+        DIELECTRICS && self.features.absorption
+    }
+
+    /// Some material is textured or selects (feature `textures`).
+    #[inline(always)]
+    fn textured(&self) -> bool {
+        TEXTURES && self.features.textures
     }
 
     /// An upper bound on the radiance any ray can bring back (used for contribution pruning).
@@ -435,18 +499,53 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     /// The nearest hit along `ray` with `t < t_max`, and the index of the object hit.
     #[inline]
     pub fn intersect(&self, ray: &Ray<R>, t_max: R) -> Option<(Hit<R>, usize)> {
+        self.intersect_until(ray, t_max, &|_| false)
+    }
+
+    /// [`Renderer::intersect`] that stops at the first hit on an object for which `stop(index)` holds
+    /// (see [`Bvh::intersect_until`]).
+    #[inline]
+    fn intersect_until(
+        &self,
+        ray: &Ray<R>,
+        t_max: R,
+        stop: &dyn Fn(usize) -> bool,
+    ) -> Option<(Hit<R>, usize)> {
+        #[cfg(feature = "bvh")]
         if let Some(bvh) = &self.bvh {
-            return bvh.intersect(self.scene.objects, ray, t_max);
+            return bvh.intersect_until(self.scene.objects, ray, t_max, stop);
         }
-        let mut best: Option<(Hit<R>, usize)> = None;
+        let objects = self.scene.objects;
+        let done = |best: Option<(Candidate<R>, usize)>| {
+            best.and_then(|(c, i)| Some((objects[i].shape.complete(ray, c)?, i)))
+        };
+        let mut best: Option<(Candidate<R>, usize)> = None;
         let mut t_max = t_max;
-        for (i, o) in self.scene.objects.iter().enumerate() {
-            if let Some(h) = o.shape.intersect(ray, t_max) {
-                t_max = h.t;
-                best = Some((h, i));
+        for (i, o) in objects.iter().enumerate() {
+            if let Some(c) = o.shape.candidate(ray, t_max) {
+                if stop(i) {
+                    return done(Some((c, i)));
+                }
+                t_max = c.t();
+                best = Some((c, i));
             }
         }
-        best
+        done(best)
+    }
+
+    /// True when object `obj` blocks light wherever it is hit: its material (or both materials it
+    /// selects between) has no dielectric lobe.
+    #[inline]
+    fn opaque(&self, obj: usize) -> bool {
+        let materials = self.scene.materials;
+        let m = &materials[self.scene.objects[obj].material as usize];
+        match m.selection() {
+            None => m.dielectric().is_none(),
+            Some(sel) => sel
+                .materials
+                .iter()
+                .all(|&j| materials[j as usize].dielectric().is_none()),
+        }
     }
 
     /// Traces one primary ray and returns its radiance (finite, not negative).
@@ -504,8 +603,13 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         let mut crossings = 0u32;
         loop {
             let hit = self.intersect(&ray, R::INFINITY);
-            let current = media.current(materials);
-            if self.features.absorption {
+            // Without refraction no path enters a medium.
+            let current = if self.refracts() {
+                media.current(materials)
+            } else {
+                None
+            };
+            if self.absorbs() {
                 if let Some(m) = current {
                     if let Some((_, d)) = materials[m as usize].dielectric() {
                         let length = hit.map_or(R::INFINITY, |(h, _)| h.t);
@@ -516,7 +620,10 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                 }
             }
             let Some((h, obj)) = hit else {
-                return beta * scene.background;
+                return match &scene.sky {
+                    None => beta * scene.background,
+                    Some(sky) => beta * (scene.background + sky.radiance(ray.d)),
+                };
             };
             if h.t.is_saturated()
                 || h.p.x.is_saturated()
@@ -540,7 +647,12 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             // Dielectric interface: which media meet here?
             let mut refracted: Option<(Vec3<R>, R, IorStack<MEDIA>)> = None;
             let mut reflect_weight = Rgb::BLACK;
-            if let Some((weight, d)) = mat.dielectric() {
+            let dielectric = if self.refracts() {
+                mat.dielectric()
+            } else {
+                None
+            };
+            if let Some((weight, d)) = dielectric {
                 let mut next = media;
                 let cur_ior = |s: &IorStack<MEDIA>| {
                     s.current(materials)
@@ -676,7 +788,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     /// there) and, when textures drive it, the material with their values applied.
     #[inline(always)]
     fn surface(&self, obj: usize, h: &Hit<R>) -> (u16, Option<Material<R>>) {
-        if !self.features.textures {
+        if !self.textured() {
             return (self.scene.objects[obj].material, None);
         }
         self.textured_surface(obj, h)
@@ -700,7 +812,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     fn resolve(&self, obj: usize, h: &Hit<R>) -> u16 {
         let materials = self.scene.materials;
         let index = self.scene.objects[obj].material;
-        if !self.features.textures {
+        if !self.textured() {
             return index;
         }
         match materials[index as usize].selection() {
@@ -715,13 +827,13 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     /// The value of texture `t` at hit `h` on object `obj`.
     #[inline]
     fn texture_value(&self, t: u16, obj: usize, h: &Hit<R>) -> Rgb<R> {
-        let tex = &self.scene.textures[t as usize];
-        let uv = if tex.uses_uv() {
-            self.surface_uv(obj, h)
-        } else {
-            h.uv
-        };
-        tex.value(h.p, uv)
+        // `Texture::value`, with the image's `uv` from `surface_uv` and images only with their feature.
+        match &self.scene.textures[t as usize] {
+            Texture::Solid(s) => s.value(h.p),
+            Texture::Image(i) if IMAGE_TEXTURES => i.value(self.surface_uv(obj, h)),
+            // Refused by `Renderer::new` (`check_build`).
+            Texture::Image(_) => Rgb::BLACK,
+        }
     }
 
     /// The `uv` of a hit on object `obj`: from the triangle `uv` table when it has an entry for the object,
@@ -765,6 +877,12 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     }
 
     /// Lambert and highlight light from every unshadowed light, before the path throughput.
+    ///
+    /// Each light's unshadowed terms (`kd cos` per Lambert lobe, `ks (R . V)^e` per highlight) are formed
+    /// first; the shadow ray can only scale them by a transmittance in `[0, 1]`, so where they are all 0
+    /// (a highlight of a large exponent away from its peak underflows to exactly 0; a black lobe) the
+    /// light cannot add anything and its shadow ray is skipped, counted in
+    /// [`Stats::shadow_rays_skipped`]. The sum is then formed exactly as it would be without the test.
     fn direct_light(
         &self,
         mat: &Material<R>,
@@ -776,6 +894,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     ) -> Rgb<R> {
         let mut out = Rgb::BLACK;
         let wo = -ray.d;
+        let components = mat.components();
         for light in self.scene.lights {
             let to_light = light.position - h.p;
             let dist = to_light.length();
@@ -787,24 +906,41 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             if !(cos > R::ZERO) {
                 continue;
             }
-            let origin = offset_ray_origin(h.p, h.p_error, h.n, l);
-            let tr = self.shadow(origin, light.position, media, stats);
-            if tr.is_black() {
-                continue;
-            }
-            let cl = light.intensity * tr;
-            for c in mat.components() {
+            let mut terms = [R::ZERO; crate::material::MAX_COMPONENTS];
+            let mut lit = false;
+            for (t, c) in terms.iter_mut().zip(components) {
                 match c.lobe {
-                    Lobe::Lambert { color, .. } => out += cl * color * (c.weight * cos),
+                    Lobe::Lambert { color, .. } => {
+                        *t = c.weight * cos;
+                        lit |= *t > R::ZERO && !color.is_black();
+                    }
                     Lobe::Highlight { exponent } => {
                         let r = nf * (cos * R::TWO) - l;
                         // At most 1 for unit vectors; clamped so that rounding cannot grow it
                         // through a large exponent.
                         let s = r.dot(wo).min(R::ONE);
                         if s > R::ZERO {
-                            out += cl * (c.weight * phong_power(s, exponent));
+                            *t = c.weight * phong_power(s, exponent);
+                            lit |= *t > R::ZERO;
                         }
                     }
+                    _ => {}
+                }
+            }
+            if self.skip_dark_lights && (!lit || light.intensity.is_black()) {
+                stats.shadow_rays_skipped += 1;
+                continue;
+            }
+            let origin = offset_ray_origin(h.p, h.p_error, h.n, l);
+            let tr = self.shadow(origin, light.position, media, stats);
+            if tr.is_black() {
+                continue;
+            }
+            let cl = light.intensity * tr;
+            for (&t, c) in terms.iter().zip(components) {
+                match c.lobe {
+                    Lobe::Lambert { color, .. } => out += cl * color * t,
+                    Lobe::Highlight { .. } => out += cl * t,
                     _ => {}
                 }
             }
@@ -841,8 +977,14 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             }
             let ray = Ray::new(o, dir);
             stats.shadow_rays += 1;
-            let hit = if self.features.refraction {
-                self.intersect(&ray, dist)
+            let hit = if self.refracts() {
+                // Any opaque occluder ends the query, whichever is nearest: only transparent surfaces
+                // need to be met in order.
+                let hit = self.intersect_until(&ray, dist, &|obj| self.opaque(obj));
+                if hit.is_some_and(|(_, obj)| self.opaque(obj)) {
+                    return Rgb::BLACK;
+                }
+                hit
             } else {
                 return if self.any_hit(&ray, dist) {
                     Rgb::BLACK
@@ -850,7 +992,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                     tr
                 };
             };
-            if self.features.absorption {
+            if self.absorbs() {
                 if let Some(m) = media.current(materials) {
                     if let Some((_, d)) = materials[m as usize].dielectric() {
                         tr *= beer_lambert(d.absorption, hit.map_or(dist, |(h, _)| h.t));
@@ -862,7 +1004,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             };
             let mat_index = self.resolve(obj, &h);
             let mat = &materials[mat_index as usize];
-            let weight = if mat.bindings().is_empty() {
+            let weight = if !self.textured() || mat.bindings().is_empty() {
                 mat.dielectric().map(|(w, _)| w)
             } else {
                 mat.dielectric_weight_at(|t| self.texture_value(t, obj, &h))
@@ -888,13 +1030,14 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     /// True if anything lies along `ray` before `t_max`; stops at the first hit found.
     #[inline]
     pub fn any_hit(&self, ray: &Ray<R>, t_max: R) -> bool {
+        #[cfg(feature = "bvh")]
         if let Some(bvh) = &self.bvh {
             return bvh.any_hit(self.scene.objects, ray, t_max);
         }
         self.scene
             .objects
             .iter()
-            .any(|o| o.shape.intersect(ray, t_max).is_some())
+            .any(|o| o.shape.candidate(ray, t_max).is_some())
     }
 }
 
@@ -904,19 +1047,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
 fn phong_power<R: Real>(s: R, e: R) -> R {
     let ef = e.to_f64();
     if (0.0..=65535.0).contains(&ef) && ef == e.floor().to_f64() {
-        let mut n = ef as u32;
-        let mut base = s;
-        let mut acc = R::ONE;
-        while n > 0 {
-            if n & 1 == 1 {
-                acc *= base;
-            }
-            n >>= 1;
-            if n > 0 {
-                base *= base;
-            }
-        }
-        acc
+        powi(s, ef as u32)
     } else {
         s.powf(e)
     }
@@ -952,6 +1083,29 @@ impl<E: core::fmt::Display> core::fmt::Display for RenderError<E> {
 }
 
 impl<E: core::fmt::Debug + core::fmt::Display> core::error::Error for RenderError<E> {}
+
+/// Refuses a scene that needs a feature this build leaves out.
+fn check_build<R: Real>(scene: &Scene<'_, R>) -> Result<(), SceneError> {
+    for (i, m) in scene.materials.iter().enumerate() {
+        let disabled = |feature| SceneError::Disabled {
+            feature,
+            material: i,
+        };
+        if !DIELECTRICS && m.dielectric().is_some() {
+            return Err(disabled(BuildFeature::Dielectrics));
+        }
+        let select = m.selection().map(|s| s.texture);
+        if !TEXTURES && (select.is_some() || !m.bindings().is_empty()) {
+            return Err(disabled(BuildFeature::Textures));
+        }
+        let image = |t: u16| matches!(scene.textures.get(t as usize), Some(Texture::Image(_)));
+        let mut used = m.bindings().iter().map(|b| b.texture).chain(select);
+        if !IMAGE_TEXTURES && used.any(image) {
+            return Err(disabled(BuildFeature::ImageTextures));
+        }
+    }
+    Ok(())
+}
 
 /// Checks the materials' texture and material references and the triangle `uv` table.
 fn check_textures<R: Real>(scene: &Scene<'_, R>) -> Result<(), SceneError> {
@@ -1001,12 +1155,29 @@ fn check_textures<R: Real>(scene: &Scene<'_, R>) -> Result<(), SceneError> {
 /// at full strength on the brightest material) and `W` the largest total weight of a material's children.
 fn analyse<R: Real>(scene: &Scene<'_, R>) -> (Features, R) {
     let mut f = Features::default();
+    // A shadow ray is scaled by the weight of each dielectric it enters, at most `MAX_CROSSINGS + 1` of
+    // them: with weights above 1 (unphysical, but not refused) the light reaching a point can exceed its
+    // intensity by up to `max(1, weight)^(MAX_CROSSINGS + 1)`.
+    let max_dielectric = scene
+        .materials
+        .iter()
+        .filter_map(|m| m.dielectric().map(|(w, _)| w))
+        .fold(R::ONE, R::max);
+    let mut shadow_gain = R::ONE;
+    if max_dielectric > R::ONE {
+        for _ in 0..=MAX_CROSSINGS {
+            shadow_gain *= max_dielectric;
+        }
+        if !shadow_gain.is_finite() || shadow_gain.is_saturated() {
+            shadow_gain = R::INFINITY;
+        }
+    }
     let mut light_sum = R::ZERO;
     for l in scene.lights {
         light_sum += l.intensity.max_channel();
     }
     let ambient = scene.ambient.max_channel();
-    let mut direct = scene.background.max_channel();
+    let mut direct = scene.background.max_channel() + scene.sky.map_or(R::ZERO, |s| s.bound());
     let mut child = R::ZERO;
     let mut media = 0usize;
     let mut first_priority: Option<u8> = None;
@@ -1069,6 +1240,11 @@ fn analyse<R: Real>(scene: &Scene<'_, R>) -> (Features, R) {
         child = child.max(w);
     }
     f.nested_media = media > 1;
+    // The shadow gain over-estimates the ambient and background terms too; it is 1 unless a dielectric's
+    // weight exceeds 1.
+    if shadow_gain > R::ONE && direct > R::ZERO {
+        direct *= shadow_gain;
+    }
     // Geometric series, evaluated by repeated multiply-add so that W >= 1 stays finite for finite depth.
     let mut bound = R::ZERO;
     for _ in 0..=scene.settings.max_depth {

@@ -9,7 +9,7 @@ use nom::sequence::preceded;
 use nom::Parser;
 use snell_core::{
     Antialias, BindError, Camera, CameraError, Component, Dielectric, FieldOfView, Light, Lobe,
-    Material, MaterialError, Object, Pool, Real, RenderSettings, Rgb, Scene, Shape, Texture,
+    Material, MaterialError, Object, Pool, Real, RenderSettings, Rgb, Scene, Shape, Sky, Texture,
     TextureBinding, TextureTarget, TriangleUv, Vec3, DEFAULT_CONTRAST,
 };
 
@@ -18,9 +18,12 @@ use crate::lex;
 use crate::names::{MaterialName, Names};
 use crate::syntax::{
     AntialiasKind, CameraNode, ComponentNode, Int, LightNode, LobeKind, MaterialHead, Num,
-    RenderNode, ShapeKind, ShapeNode, Statement, Vec3Tok,
+    RenderNode, ShapeKind, ShapeNode, SkyNode, Statement, Vec3Tok,
 };
-use crate::texture::{NamedImage, SelectNode, TextureNode};
+#[cfg(feature = "textures")]
+use crate::texture::{SelectNode, TextureNode};
+#[cfg(feature = "textures")]
+use crate::NamedImage;
 use crate::{ParsedScene, SceneBuffers, DEFAULT_HEIGHT, DEFAULT_WIDTH};
 
 /// Largest image side accepted.
@@ -131,6 +134,22 @@ pub(crate) fn int_in<'s>(t: Int<'s>, min: u32, max: u32) -> Checked<'s, u32> {
     }
 }
 
+/// `sky { color C up V exponent N }`: `up` defaults to `0 1 0` (the default camera's), `exponent` to 1.
+fn sky<'s, R: Real>(n: SkyNode<'s>) -> Checked<'s, Sky<R>> {
+    let c = color::<R>(required(n.color, n.keyword, "color")?, "sky colour")?;
+    let up = match n.up {
+        Some(t) => direction::<R>(t, "sky up")?,
+        None => Vec3::new(R::ZERO, R::ONE, R::ZERO),
+    };
+    let exponent = match n.exponent {
+        Some(t) => int_in(t, 0, u32::from(Sky::<R>::MAX_EXPONENT))?,
+        None => 1,
+    };
+    // Every way `Sky::new` can refuse has been checked above, with its location.
+    Sky::new(c, up, exponent as u8)
+        .map_err(|_| Fail::new(n.keyword, ErrorKind::ZeroVector { what: "sky up" }))
+}
+
 /// A key that has no default.
 pub(crate) fn required<'s, T>(v: Option<T>, keyword: &'s str, key: &'static str) -> Checked<'s, T> {
     v.ok_or(Fail::new(keyword, ErrorKind::MissingKey { key }))
@@ -160,6 +179,7 @@ pub(crate) struct Builder<'b, 'src, R> {
     image: Option<(&'src str, u32, u32)>,
     camera: Option<CameraDef<'src, R>>,
     background: Option<Rgb<R>>,
+    sky: Option<Sky<R>>,
     ambient: Option<Rgb<R>>,
     outside_ior: Option<R>,
     settings: Option<RenderSettings<R>>,
@@ -173,6 +193,7 @@ pub(crate) struct Builder<'b, 'src, R> {
     textures: Pool<'b, Texture<'b, R>>,
     texture_names: Names<'b, 'src>,
     triangle_uvs: Pool<'b, TriangleUv<R>>,
+    #[cfg(feature = "textures")]
     images: &'b [NamedImage<'b>],
 }
 
@@ -186,6 +207,7 @@ impl<'b, 'src, R: Real> Builder<'b, 'src, R> {
             image: None,
             camera: None,
             background: None,
+            sky: None,
             ambient: None,
             outside_ior: None,
             settings: None,
@@ -195,6 +217,7 @@ impl<'b, 'src, R: Real> Builder<'b, 'src, R> {
             textures: buffers.textures,
             texture_names: Names::new(buffers.texture_names),
             triangle_uvs: buffers.triangle_uvs,
+            #[cfg(feature = "textures")]
             images: buffers.images,
         }
     }
@@ -214,6 +237,10 @@ impl<'b, 'src, R: Real> Builder<'b, 'src, R> {
             Statement::Background { keyword, color: c } => {
                 let c = color(c, "background colour")?;
                 once(&mut self.background, keyword, c)
+            }
+            Statement::Sky(n) => {
+                let sky = sky::<R>(n)?;
+                once(&mut self.sky, n.keyword, sky)
             }
             Statement::Ambient { keyword, color: c } => {
                 let c = color(c, "ambient colour")?;
@@ -236,11 +263,13 @@ impl<'b, 'src, R: Real> Builder<'b, 'src, R> {
             Statement::Light(n) => self.light(n),
             Statement::Material(head) => self.begin_material(head),
             Statement::Shape(n) => self.shape(n),
+            #[cfg(feature = "textures")]
             Statement::Texture(n) => self.texture(n),
         }
     }
 
     /// `texture NAME KIND { ... }`.
+    #[cfg(feature = "textures")]
     fn texture(&mut self, n: TextureNode<'src>) -> Checked<'src, ()> {
         if self.texture_names.find(n.name.v).is_some() {
             return Err(Fail::new(n.name.span, ErrorKind::DuplicateTexture));
@@ -279,6 +308,7 @@ impl<'b, 'src, R: Real> Builder<'b, 'src, R> {
     }
 
     /// `select { texture NAME materials A B }`: the material begun last selects between two others.
+    #[cfg(feature = "textures")]
     pub(crate) fn select(&mut self, n: SelectNode<'src>) -> Checked<'src, ()> {
         let texture = self.texture_index(required(n.texture, n.keyword, "texture")?)?;
         let (a, b) = required(n.materials, n.keyword, "materials")?;
@@ -527,6 +557,7 @@ impl<'b, 'src, R: Real> Builder<'b, 'src, R> {
         );
         scene.camera = camera;
         scene.background = self.background.unwrap_or(Rgb::BLACK);
+        scene.sky = self.sky;
         scene.ambient = self.ambient.unwrap_or(Rgb::BLACK);
         scene.outside_ior = self.outside_ior.unwrap_or(R::ONE);
         scene.settings = settings;

@@ -10,10 +10,11 @@ use nom::combinator::cut;
 use nom::error::context;
 use nom::sequence::preceded;
 use nom::Parser;
-use snell_core::FresnelModel;
+use snell_core::{BuildFeature, FresnelModel};
 
 use crate::error::{ErrorKind, Fail, PResult};
 use crate::lex::{color, ident, integer, ior, keyword, number, vec3, word, ws};
+#[cfg(feature = "textures")]
 use crate::texture::{SelectNode, TextureNode};
 
 /// A value and the text it was written as, to locate errors.
@@ -69,6 +70,15 @@ pub(crate) struct LightNode<'s> {
     pub keyword: &'s str,
     pub position: Option<Vec3Tok<'s>>,
     pub intensity: Option<Vec3Tok<'s>>,
+}
+
+/// `sky { color C up V exponent N }`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct SkyNode<'s> {
+    pub keyword: &'s str,
+    pub color: Option<Vec3Tok<'s>>,
+    pub up: Option<Vec3Tok<'s>>,
+    pub exponent: Option<Int<'s>>,
 }
 
 /// The shape statements.
@@ -274,8 +284,10 @@ pub(crate) enum Statement<'s> {
     Camera(CameraNode<'s>),
     Render(RenderNode<'s>),
     Light(LightNode<'s>),
+    Sky(SkyNode<'s>),
     Material(MaterialHead<'s>),
     Shape(ShapeNode<'s>),
+    #[cfg(feature = "textures")]
     Texture(TextureNode<'s>),
 }
 
@@ -386,7 +398,8 @@ pub(crate) fn block<'s, N>(
 }
 
 /// The statement keywords, for errors.
-const STATEMENTS: &str = "a statement (image, camera, background, ambient, outside_ior, render, \
+const STATEMENTS: &str =
+    "a statement (image, camera, background, sky, ambient, outside_ior, render, \
      light, texture, material, sphere, plane, triangle, parallelogram, disk, box, cone, cylinder)";
 
 /// One statement: a keyword and what follows it (`image 640 480`, `sphere { ... }`).
@@ -401,12 +414,16 @@ pub(crate) fn statement(i: &str) -> PResult<'_, Statement<'_>> {
         "background" => {
             arg(r, color).map(|(r, color)| (r, Statement::Background { keyword, color }))
         }
+        "sky" => sky(keyword, r),
         "ambient" => arg(r, color).map(|(r, color)| (r, Statement::Ambient { keyword, color })),
         "outside_ior" => arg(r, ior).map(|(r, ior)| (r, Statement::OutsideIor { keyword, ior })),
         "render" => render(keyword, r),
         "light" => light(keyword, r),
         "material" => material(keyword, r),
+        #[cfg(feature = "textures")]
         "texture" => crate::texture::statement(keyword, r),
+        #[cfg(not(feature = "textures"))]
+        "texture" => Fail::failure(keyword, ErrorKind::Disabled(BuildFeature::Textures)),
         "sphere" => shape(ShapeKind::Sphere),
         "plane" => shape(ShapeKind::Plane),
         "triangle" => shape(ShapeKind::Triangle),
@@ -521,6 +538,33 @@ fn light_item<'s>(n: &mut LightNode<'s>, key: &'s str, i: &'s str) -> Option<PRe
     })
 }
 
+/// `sky { color C up V exponent N }` (after the keyword).
+fn sky<'s>(keyword: &'s str, i: &'s str) -> PResult<'s, Statement<'s>> {
+    let mut n = SkyNode {
+        keyword,
+        color: None,
+        up: None,
+        exponent: None,
+    };
+    let (i, ()) = block(
+        i,
+        &mut n,
+        "a key of sky (color, up, exponent) or `}`",
+        sky_item,
+    )?;
+    Ok((i, Statement::Sky(n)))
+}
+
+/// One item of `sky { ... }`.
+fn sky_item<'s>(n: &mut SkyNode<'s>, key: &'s str, i: &'s str) -> Option<PResult<'s, ()>> {
+    Some(match key {
+        "color" => set(&mut n.color, key, i, color),
+        "up" => set(&mut n.up, key, i, vec3),
+        "exponent" => set(&mut n.exponent, key, i, integer),
+        _ => return None,
+    })
+}
+
 /// `sphere { center V radius R material NAME }` and the other shapes (after the keyword).
 fn shape<'s>(kind: ShapeKind, keyword: &'s str, i: &'s str) -> PResult<'s, Statement<'s>> {
     let mut n = ShapeNode {
@@ -574,6 +618,7 @@ pub(crate) enum MaterialItem<'s> {
     /// A lobe.
     Component(ComponentNode<'s>),
     /// `select { ... }`: the material is one of two by a texture.
+    #[cfg(feature = "textures")]
     Select(SelectNode<'s>),
 }
 
@@ -591,11 +636,17 @@ pub(crate) fn material_item(i: &str) -> PResult<'_, Option<MaterialItem<'_>>> {
         "lambert" => LobeKind::Lambert,
         "highlight" => LobeKind::Highlight,
         "mirror" => LobeKind::Mirror,
+        "dielectric" if !cfg!(feature = "dielectrics") => {
+            return Fail::failure(keyword, ErrorKind::Disabled(BuildFeature::Dielectrics))
+        }
         "dielectric" => LobeKind::Dielectric,
+        #[cfg(feature = "textures")]
         "select" => {
             let (rest, n) = crate::texture::select(keyword, after)?;
             return Ok((rest, Some(MaterialItem::Select(n))));
         }
+        #[cfg(not(feature = "textures"))]
+        "select" => return Fail::failure(keyword, ErrorKind::Disabled(BuildFeature::Textures)),
         _ => return Fail::failure(at, ErrorKind::Expected(COMPONENTS)),
     };
     let mut c = ComponentNode {
@@ -623,6 +674,13 @@ fn component_item<'s>(
     i: &'s str,
 ) -> Option<PResult<'s, ()>> {
     let &(_, field) = c.kind.keys().iter().find(|(k, _)| *k == key)?;
+    let texture = matches!(field, Field::Texture | Field::Mask | Field::InverseMask);
+    if texture && !cfg!(feature = "textures") {
+        return Some(Fail::failure(
+            key,
+            ErrorKind::Disabled(BuildFeature::Textures),
+        ));
+    }
     Some(match field {
         Field::Color => set(&mut c.color, key, i, color),
         Field::Weight => set(&mut c.weight, key, i, number),
