@@ -5,7 +5,8 @@
 //! feature removes is the code that renders it. The renderer branches on these constants where that code
 //! begins, so without the feature the branch folds away and the code is not linked, and
 //! [`crate::Renderer::new`] refuses a scene that would need it ([`crate::SceneError::Disabled`]) rather
-//! than render it wrong. The BVH and the numeric types beyond `f32` are API, not scene content: without
+//! than render it wrong. Without `antialias` the sampler is the one-ray-per-pixel loop and a setting of
+//! more samples is refused (`AntialiasError::Disabled`, from [`crate::Antialias::check`]). The BVH and the numeric types beyond `f32` are API, not scene content: without
 //! their features (`bvh`, `fixed`, `f64`) their items are not compiled at all.
 
 /// Solid textures, bindings and selections are rendered (feature `textures`).
@@ -14,6 +15,8 @@ pub(crate) const TEXTURES: bool = cfg!(feature = "textures");
 pub(crate) const IMAGE_TEXTURES: bool = cfg!(feature = "image-textures");
 /// Dielectrics are rendered (feature `dielectrics`).
 pub(crate) const DIELECTRICS: bool = cfg!(feature = "dielectrics");
+/// Pixels are supersampled (feature `antialias`).
+pub(crate) const ANTIALIAS: bool = cfg!(feature = "antialias");
 
 /// A compile-time (cargo) feature of snell-core that a scene can need.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -24,14 +27,17 @@ pub enum BuildFeature {
     ImageTextures,
     /// `dielectrics`: refraction, Fresnel, nested media, absorption.
     Dielectrics,
+    /// `antialias`: stratified and adaptive supersampling (more than one sample per pixel).
+    Antialias,
 }
 
 impl BuildFeature {
     /// Every feature a scene can need.
-    pub const ALL: [BuildFeature; 3] = [
+    pub const ALL: [BuildFeature; 4] = [
         BuildFeature::Textures,
         BuildFeature::ImageTextures,
         BuildFeature::Dielectrics,
+        BuildFeature::Antialias,
     ];
 
     /// The cargo feature's name (`"image-textures"`).
@@ -40,6 +46,7 @@ impl BuildFeature {
             BuildFeature::Textures => "textures",
             BuildFeature::ImageTextures => "image-textures",
             BuildFeature::Dielectrics => "dielectrics",
+            BuildFeature::Antialias => "antialias",
         }
     }
 
@@ -49,6 +56,7 @@ impl BuildFeature {
             BuildFeature::Textures => "textures",
             BuildFeature::ImageTextures => "image textures",
             BuildFeature::Dielectrics => "dielectrics",
+            BuildFeature::Antialias => "antialiasing",
         }
     }
 
@@ -66,6 +74,7 @@ impl BuildFeature {
             BuildFeature::Textures => TEXTURES,
             BuildFeature::ImageTextures => IMAGE_TEXTURES,
             BuildFeature::Dielectrics => DIELECTRICS,
+            BuildFeature::Antialias => ANTIALIAS,
         }
     }
 }

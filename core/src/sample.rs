@@ -32,6 +32,7 @@
 //! All arithmetic on a pixel's samples is averaging: the sums are formed in `f64`, which holds every
 //! sample of every numeric type exactly, and rounded to the numeric type once.
 
+use crate::feature::ANTIALIAS;
 use crate::real::Real;
 use crate::scene::{CameraRays, GridPoints};
 use crate::trace::{NoObserver, Renderer, SceneError, Stats};
@@ -98,6 +99,8 @@ pub enum AntialiasError {
     NotPowerOfFour(u32),
     /// The contrast is negative or not finite.
     BadContrast,
+    /// More than one sample per pixel, in a build without snell-core's `antialias` feature.
+    Disabled,
 }
 
 impl core::fmt::Display for AntialiasError {
@@ -120,6 +123,10 @@ impl core::fmt::Display for AntialiasError {
             AntialiasError::BadContrast => {
                 f.write_str("the contrast must be finite and not negative")
             }
+            AntialiasError::Disabled => f.write_str(
+                "more than one sample per pixel needs snell-core's `antialias` feature, which this \
+                 build leaves out",
+            ),
         }
     }
 }
@@ -141,7 +148,8 @@ impl<R: Real> Antialias<R> {
     /// Stratified sampling with `samples` rays per pixel, a square number from 1 to [`MAX_SAMPLES`].
     ///
     /// # Errors
-    /// [`AntialiasError`] for 0, too many, or a count that is not a square.
+    /// [`AntialiasError`] for 0, too many, or a count that is not a square; [`AntialiasError::Disabled`]
+    /// for more than one without the `antialias` feature.
     ///
     /// # Examples
     /// ```
@@ -155,7 +163,9 @@ impl<R: Real> Antialias<R> {
         if side * side != samples {
             return Err(AntialiasError::NotSquare(samples));
         }
-        Ok(Antialias::Stratified { side: side as u8 })
+        let a = Antialias::Stratified { side: side as u8 };
+        a.check()?;
+        Ok(a)
     }
 
     /// Adaptive sampling into at most `samples` squares per pixel, a power of 4 from 1 to
@@ -163,7 +173,8 @@ impl<R: Real> Antialias<R> {
     /// `contrast`.
     ///
     /// # Errors
-    /// [`AntialiasError`] for 0, too many, a count that is not a power of 4, or a bad contrast.
+    /// [`AntialiasError`] for 0, too many, a count that is not a power of 4, or a bad contrast;
+    /// [`AntialiasError::Disabled`] without the `antialias` feature.
     ///
     /// # Examples
     /// ```
@@ -215,20 +226,25 @@ impl<R: Real> Antialias<R> {
         *self == Self::ONE_SAMPLE
     }
 
-    /// Checks the ranges: at least 1 and at most [`MAX_SAMPLES`] samples, a finite, non-negative contrast.
+    /// Checks the ranges: at least 1 and at most [`MAX_SAMPLES`] samples, a finite, non-negative contrast;
+    /// and, in a build without the `antialias` feature, one sample.
     ///
     /// # Errors
-    /// [`AntialiasError`] naming what is out of range.
+    /// [`AntialiasError`] naming what is out of range, or [`AntialiasError::Disabled`].
     pub fn check(&self) -> Result<(), AntialiasError> {
         match *self {
-            Antialias::Stratified { side: 0 } => Err(AntialiasError::NoSamples),
+            Antialias::Stratified { side: 0 } => return Err(AntialiasError::NoSamples),
             Antialias::Adaptive { contrast, .. }
                 if !(contrast.is_finite() && contrast >= R::ZERO) =>
             {
-                Err(AntialiasError::BadContrast)
+                return Err(AntialiasError::BadContrast)
             }
-            _ => check_count(self.samples()),
+            _ => check_count(self.samples())?,
         }
+        if !ANTIALIAS && !self.is_one_sample() {
+            return Err(AntialiasError::Disabled);
+        }
+        Ok(())
     }
 }
 
@@ -353,9 +369,13 @@ impl<'r, 's, 'a, R: Real, const RAYS: usize, const MEDIA: usize>
         let rays = camera
             .grid_rays(width, height, per_pixel, points)
             .map_err(SceneError::Camera)?;
-        let centres = camera
-            .grid_rays(width, height, per_pixel, GridPoints::Centres)
-            .map_err(SceneError::Camera)?;
+        let centres = if ANTIALIAS {
+            camera
+                .grid_rays(width, height, per_pixel, GridPoints::Centres)
+                .map_err(SceneError::Camera)?
+        } else {
+            rays
+        };
         Ok(Self {
             renderer,
             rays,
@@ -380,6 +400,9 @@ impl<'r, 's, 'a, R: Real, const RAYS: usize, const MEDIA: usize>
     /// Pixels of scratch [`Sampler::render_span`] needs: for adaptive sampling one row of corners
     /// (`width + 1`) and the grid of one pixel (`(2^depth + 1)^2`); 0 otherwise.
     pub fn scratch_len(&self) -> usize {
+        if !ANTIALIAS {
+            return 0;
+        }
         match self.antialias {
             Antialias::Adaptive { depth, .. } => {
                 let g = (1usize << depth) + 1;
@@ -425,6 +448,10 @@ impl<'r, 's, 'a, R: Real, const RAYS: usize, const MEDIA: usize>
         state: &mut SpanState,
         stats: &mut Stats,
     ) {
+        if !ANTIALIAS {
+            // `Sampler::new` refused every other setting: only this branch is compiled in.
+            return self.renderer.render_span(&self.rays, x0, y, out, stats);
+        }
         match self.antialias {
             Antialias::Stratified { side: 1 } => {
                 self.renderer.render_span(&self.rays, x0, y, out, stats)

@@ -5,9 +5,9 @@
 //! with features off (`cargo test -p snell-core --no-default-features --features ... --test features`).
 
 use snell_core::{
-    BuildFeature, Component, Dielectric, Image, ImageTexture, Light, Lobe, Material, NoObserver,
-    Object, Pattern, Renderer, Rgb, Scene, SceneError, Shape, Stats, TexelFormat, Texture,
-    TextureBinding, TextureTarget, Transform, Vec3,
+    Antialias, AntialiasError, BuildFeature, Component, Dielectric, Image, ImageTexture, Light,
+    Lobe, Material, NoObserver, Object, Pattern, PixelSink, Renderer, Rgb, Scene, SceneError,
+    Shape, Stats, TexelFormat, Texture, TextureBinding, TextureTarget, Transform, Vec3,
 };
 
 fn lambert() -> Component<f32> {
@@ -93,6 +93,10 @@ fn the_features_are_the_cargo_features() {
     assert_eq!(
         BuildFeature::Dielectrics.enabled(),
         cfg!(feature = "dielectrics")
+    );
+    assert_eq!(
+        BuildFeature::Antialias.enabled(),
+        cfg!(feature = "antialias")
     );
     // Image textures come with textures.
     assert!(!BuildFeature::ImageTextures.enabled() || BuildFeature::Textures.enabled());
@@ -181,4 +185,88 @@ fn image_textures_are_refused_without_their_feature() {
         check(Material::new(&[lambert()]).unwrap(), &textures),
         Ok(())
     );
+}
+
+/// Collects an 8 x 8 image.
+struct Collect([Rgb<f32>; 64]);
+
+impl PixelSink<f32> for Collect {
+    type Error = ();
+    fn write_span(&mut self, x0: u32, y: u32, pixels: &[Rgb<f32>]) -> Result<(), ()> {
+        let at = (y * 8 + x0) as usize;
+        self.0[at..at + pixels.len()].copy_from_slice(pixels);
+        Ok(())
+    }
+}
+
+#[test]
+fn antialiasing_is_refused_without_its_feature_and_one_sample_renders_alike() {
+    let on = BuildFeature::Antialias.enabled();
+    // The constructors: one sample in every build, more only with the feature.
+    assert_eq!(Antialias::<f32>::stratified(1), Ok(Antialias::ONE_SAMPLE));
+    let four = Antialias::<f32>::stratified(4);
+    let adaptive = Antialias::<f32>::adaptive(1, 1.0 / 255.0);
+    if on {
+        assert_eq!(four, Ok(Antialias::Stratified { side: 2 }));
+        assert!(adaptive.is_ok());
+    } else {
+        assert_eq!(four, Err(AntialiasError::Disabled));
+        assert_eq!(adaptive, Err(AntialiasError::Disabled));
+        // Range errors still come first.
+        assert_eq!(
+            Antialias::<f32>::stratified(8),
+            Err(AntialiasError::NotSquare(8))
+        );
+    }
+
+    let materials = [Material::new(&[lambert()]).unwrap()];
+    let objects = [Object {
+        shape: Shape::sphere(Vec3::new(0.0, 0.0, 0.0), 1.0).unwrap(),
+        material: 0,
+    }];
+    let lights = [Light {
+        position: Vec3::new(0.0, 5.0, 5.0),
+        intensity: Rgb::splat(1.0),
+    }];
+    let mut scene = Scene::new(&objects, &materials, &lights);
+    scene.camera.eye = Vec3::new(0.0, 0.0, 4.0);
+
+    // One sample: `Renderer::render` is the camera ray through each pixel centre, bit for bit.
+    let renderer: Renderer<'_, '_, f32> = Renderer::new(&scene).unwrap();
+    let mut sink = Collect([Rgb::BLACK; 64]);
+    let mut buffer = [Rgb::BLACK; 3];
+    let stats = renderer.render(8, 8, &mut buffer, &mut sink).unwrap();
+    assert_eq!(stats.pixels, 64);
+    let rays = renderer.camera_rays(8, 8).unwrap();
+    let mut alone = Stats::default();
+    let mut lit = 0;
+    for (i, px) in sink.0.iter().enumerate() {
+        let (x, y) = (i as u32 % 8, i as u32 / 8);
+        let c = renderer.trace(rays.ray(x, y), &mut alone, &mut NoObserver);
+        assert_eq!(
+            [c.r.to_bits(), c.g.to_bits(), c.b.to_bits()],
+            [px.r.to_bits(), px.g.to_bits(), px.b.to_bits()],
+            "pixel ({x}, {y})"
+        );
+        lit += usize::from(c.r > 0.0);
+    }
+    assert!(lit > 0 && lit < 64, "the sphere covers part of the image");
+
+    // More samples: rendered with the feature, refused by `Renderer::new` without.
+    scene.settings.antialias = Antialias::Stratified { side: 2 };
+    match Renderer::<f32>::new(&scene) {
+        Ok(r) => {
+            assert!(on, "accepted without the feature");
+            let mut sink = Collect([Rgb::BLACK; 64]);
+            let stats = r.render(8, 8, &mut buffer, &mut sink).unwrap();
+            assert_eq!(stats.pixels, 64);
+            assert!(sink.0.iter().all(|c| c.is_finite()));
+        }
+        Err(e) => {
+            assert!(!on, "refused with the feature: {e}");
+            assert_eq!(e, SceneError::Antialias(AntialiasError::Disabled));
+            let message = e.to_string();
+            assert!(message.contains("`antialias` feature"), "{message}");
+        }
+    }
 }

@@ -8,9 +8,9 @@
 use nom::sequence::preceded;
 use nom::Parser;
 use snell_core::{
-    Antialias, BindError, Camera, CameraError, Component, Dielectric, FieldOfView, Light, Lobe,
-    Material, MaterialError, Object, Pool, Real, RenderSettings, Rgb, Scene, Shape, Sky, Texture,
-    TextureBinding, TextureTarget, TriangleUv, Vec3, DEFAULT_CONTRAST,
+    Antialias, AntialiasError, BindError, BuildFeature, Camera, CameraError, Component, Dielectric,
+    FieldOfView, Light, Lobe, Material, MaterialError, Object, Pool, Real, RenderSettings, Rgb,
+    Scene, Shape, Sky, Texture, TextureBinding, TextureTarget, TriangleUv, Vec3, DEFAULT_CONTRAST,
 };
 
 use crate::error::{ErrorKind, Fail};
@@ -637,6 +637,16 @@ pub(crate) const DEFAULT_ADAPTIVE_SAMPLES: u32 = 16;
 
 /// `samples`, `antialias` and `contrast` of `render { ... }`.
 fn antialias<'s, R: Real>(n: &RenderNode<'s>) -> Checked<'s, Antialias<R>> {
+    if !cfg!(feature = "antialias") {
+        // `antialias` and `contrast` were refused when read: only `samples 1` is left.
+        return match n.samples {
+            Some(t) if t.v != 1 => Err(Fail::new(
+                t.span,
+                ErrorKind::Disabled(BuildFeature::Antialias),
+            )),
+            _ => Ok(Antialias::ONE_SAMPLE),
+        };
+    }
     let kind = n.antialias.map_or(AntialiasKind::Stratified, |t| t.v);
     let samples = |default: u32| match n.samples {
         Some(t) => (t.span, u32::try_from(t.v).unwrap_or(u32::MAX)),
@@ -648,15 +658,29 @@ fn antialias<'s, R: Real>(n: &RenderNode<'s>) -> Checked<'s, Antialias<R>> {
                 return Err(Fail::new(c.span, ErrorKind::ContrastNeedsAdaptive));
             }
             let (at, count) = samples(1);
-            Antialias::stratified(count).map_err(|e| Fail::new(at, ErrorKind::Samples(e)))
+            Antialias::stratified(count).map_err(|e| Fail::new(at, samples_error(e)))
         }
         AntialiasKind::Adaptive => {
             let contrast = n.contrast.map_or(Ok(R::from_f64(DEFAULT_CONTRAST)), |t| {
                 non_negative::<R>(t, "contrast")
             })?;
             let (at, count) = samples(DEFAULT_ADAPTIVE_SAMPLES);
-            Antialias::adaptive(count, contrast).map_err(|e| Fail::new(at, ErrorKind::Samples(e)))
+            Antialias::adaptive(count, contrast).map_err(|e| match e {
+                // Adaptive sampling at any count needs the feature: at the word `adaptive`.
+                AntialiasError::Disabled => {
+                    Fail::new(n.antialias.map_or(at, |t| t.span), samples_error(e))
+                }
+                _ => Fail::new(at, samples_error(e)),
+            })
         }
+    }
+}
+
+/// The error of a refused sampling setting: [`ErrorKind::Disabled`] for a build without antialiasing.
+fn samples_error(e: AntialiasError) -> ErrorKind {
+    match e {
+        AntialiasError::Disabled => ErrorKind::Disabled(BuildFeature::Antialias),
+        e => ErrorKind::Samples(e),
     }
 }
 

@@ -334,6 +334,11 @@ impl fmt::Display for Message<'_> {
                 AntialiasError::BadContrast => {
                     write!(f, "expected a finite, non-negative contrast, found {found}")
                 }
+                AntialiasError::Disabled => write!(
+                    f,
+                    "{found} needs more than one sample per pixel, which this build leaves out \
+                     (snell-dsl without its `antialias` feature)"
+                ),
             },
             ErrorKind::ContrastNeedsAdaptive => f.write_str(
                 "`contrast` applies to adaptive antialiasing only (add `antialias adaptive`)",

@@ -507,6 +507,10 @@ fn render_item<'s>(n: &mut RenderNode<'s>, key: &'s str, i: &'s str) -> Option<P
         "min_contribution" => set(&mut n.min_contribution, key, i, number),
         "fresnel" => set(&mut n.fresnel, key, i, fresnel),
         "samples" => set(&mut n.samples, key, i, integer),
+        // Without the feature only `samples 1` remains (refused otherwise when the scene is built).
+        "antialias" | "contrast" if !cfg!(feature = "antialias") => {
+            Fail::failure(key, ErrorKind::Disabled(BuildFeature::Antialias))
+        }
         "antialias" => set(&mut n.antialias, key, i, antialias),
         "contrast" => set(&mut n.contrast, key, i, number),
         _ => return None,

@@ -126,3 +126,34 @@ fn nff_transparent_fills_are_refused_at_their_transmittance() {
     let opaque = src.replace("0.8 1.5", "0 1");
     assert!(common::parse_nff::<f32>(&opaque).is_ok());
 }
+
+#[test]
+fn antialiasing_is_refused_at_its_keys() {
+    // More samples than one: at the count.
+    expect(BuildFeature::Antialias, "render { samples 4 }\n", 5, 18);
+    // Adaptive sampling and its contrast: at the key.
+    expect(
+        BuildFeature::Antialias,
+        "render { antialias adaptive }\n",
+        5,
+        10,
+    );
+    expect(
+        BuildFeature::Antialias,
+        "render { samples 16 antialias adaptive contrast 0.01 }\n",
+        5,
+        21,
+    );
+    expect(
+        BuildFeature::Antialias,
+        "render { max_depth 3 contrast 0.01 antialias adaptive }\n",
+        5,
+        22,
+    );
+    // One sample, the default, in every build.
+    let src = format!("{HEAD}render {{ samples 1 max_depth 3 }}\n");
+    // `common::parse` also builds a renderer and its camera rays.
+    let scene =
+        common::parse::<f32>(&src).unwrap_or_else(|e| panic!("{}", e.report("t.snl", &src)));
+    assert_eq!((scene.width, scene.height, scene.objects), (8, 8, 0));
+}
