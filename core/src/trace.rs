@@ -214,6 +214,21 @@ pub struct Features {
     pub textures: bool,
 }
 
+impl Features {
+    /// Every feature: what a renderer that does not analyse its scene has to assume.
+    pub const ALL: Features = Features {
+        refraction: true,
+        absorption: true,
+        nested_media: true,
+        priorities: true,
+        mirrors: true,
+        highlights: true,
+        shadows: true,
+        ambient: true,
+        textures: true,
+    };
+}
+
 /// Why a scene cannot be rendered.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SceneError {
@@ -297,6 +312,8 @@ pub struct Renderer<'s, 'a, R, const RAYS: usize = 16, const MEDIA: usize = 8> {
     #[cfg(feature = "bvh")]
     bvh: Option<Bvh<'s, R>>,
     features: Features,
+    /// What [`analyse`] found; `features` is this or, with the analysis off, everything.
+    analysed: Features,
     radiance_bound: R,
     skip_dark_lights: bool,
 }
@@ -347,6 +364,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             #[cfg(feature = "bvh")]
             bvh: None,
             features,
+            analysed: features,
             radiance_bound,
             skip_dark_lights: true,
         })
@@ -380,6 +398,14 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         self.skip_dark_lights = on;
     }
 
+    /// Whether the trace is specialised to what the scene uses (the default): with it off, every ray
+    /// takes the paths a scene with every feature takes (the IOR stack, Beer-Lambert, texture lookups,
+    /// ambient terms, shadow queries that meet glass in order), as a renderer without scene analysis
+    /// does. The image is the same either way: turning it off only measures what the analysis saves.
+    pub fn set_scene_analysis(&mut self, on: bool) {
+        self.features = if on { self.analysed } else { Features::ALL };
+    }
+
     /// True when queries go through a BVH rather than the flat list.
     #[cfg(feature = "bvh")]
     pub fn uses_bvh(&self) -> bool {
@@ -397,7 +423,8 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         self.scene
     }
 
-    /// What the scene uses.
+    /// What the scene uses ([`Features::ALL`] with the analysis off, see
+    /// [`Renderer::set_scene_analysis`]).
     pub fn features(&self) -> Features {
         self.features
     }

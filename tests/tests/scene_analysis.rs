@@ -4,20 +4,31 @@
 
 use std::path::Path;
 
-use snell_core::{Real, Stats};
+use snell_core::{Features, Real, Renderer, Stats};
 use snell_host::{render_image, with_scene, AccelStorage, RenderOptions};
 
 /// The linear image and counters of `scene` at `w x h`, with shadow-ray skipping on or off.
 fn render<R: Real>(scene: &str, w: u32, h: u32, skipping: bool) -> (Vec<[f32; 3]>, Stats) {
+    render_with::<R>(scene, w, h, |r| r.set_shadow_skipping(skipping)).0
+}
+
+/// The linear image, counters and features in effect of `scene` at `w x h`, the renderer set up by
+/// `set`.
+fn render_with<R: Real>(
+    scene: &str,
+    w: u32,
+    h: u32,
+    set: impl Fn(&mut Renderer<'_, '_, R>),
+) -> ((Vec<[f32; 3]>, Stats), Features) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(scene);
     let src = std::fs::read_to_string(&path).unwrap();
     let file = path.display().to_string();
     with_scene::<R, _>(&file, &src, |parsed| {
         let mut accel = AccelStorage::new();
         let mut r = accel.renderer(&file, &parsed.scene)?;
-        r.set_shadow_skipping(skipping);
+        set(&mut r);
         let (img, stats) = render_image(&r, w, h, RenderOptions::default()).unwrap();
-        Ok((img.pixels, stats))
+        Ok(((img.pixels, stats), r.features()))
     })
     .unwrap()
 }
@@ -95,4 +106,76 @@ fn candidates_complete_to_the_same_hits() {
         }
     }
     assert!(hits > 500, "{hits} hits");
+}
+
+/// The scenes of `examples/scenes` (peers included), as paths relative to this crate.
+fn example_scenes() -> Vec<String> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/scenes");
+    let mut out = Vec::new();
+    for dir in [root.clone(), root.join("peers")] {
+        for e in std::fs::read_dir(&dir).unwrap() {
+            let p = e.unwrap().path();
+            if p.extension().is_some_and(|x| x == "snl") {
+                let rel = p.strip_prefix(&root).unwrap().display().to_string();
+                out.push(format!("../examples/scenes/{rel}"));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+fn analysis_changes_nothing<R: Real>(scene: &str) -> Features {
+    let ((on, _), analysed) = render_with::<R>(scene, 40, 30, |r| r.set_scene_analysis(true));
+    let ((off, _), all) = render_with::<R>(scene, 40, 30, |r| r.set_scene_analysis(false));
+    assert_eq!(all, Features::ALL, "{scene}");
+    assert!(
+        on == off,
+        "{scene} ({}): specialising the trace to the scene changed the image",
+        R::NAME
+    );
+    analysed
+}
+
+/// The trace specialised to what a scene uses renders the image of the trace that assumes every
+/// feature, bit for bit, for every example in f32 and fixed point (f64 on a few); and the analysis
+/// finds the features the scenes are known to have, so the comparison does compare something.
+#[test]
+fn the_specialised_trace_renders_the_same_images() {
+    let scenes = example_scenes();
+    assert!(scenes.len() >= 12, "{scenes:?}");
+    let mut without_glass = 0;
+    let mut without_textures = 0;
+    for s in &scenes {
+        let f = analysis_changes_nothing::<f32>(s);
+        let g = analysis_changes_nothing::<snell_core::Fixed>(s);
+        assert_eq!(
+            f, g,
+            "{s}: the numeric types disagree on what the scene uses"
+        );
+        without_glass += usize::from(!f.refraction);
+        without_textures += usize::from(!f.textures);
+        assert_ne!(f, Features::ALL, "{s}: the analysis found every feature");
+    }
+    assert!(
+        without_glass >= 2 && without_textures >= 6,
+        "{without_glass} {without_textures}"
+    );
+    for s in [
+        "../examples/scenes/mirror-lights.snl",
+        "../examples/scenes/wooden-table.snl",
+    ] {
+        analysis_changes_nothing::<f64>(s);
+    }
+    let card = analysis_changes_nothing::<f32>("../examples/scenes/peers/business-card.snl");
+    // The floor's checker selects between two materials: a texture.
+    assert!(
+        !card.refraction && !card.absorption && card.textures && card.shadows && card.mirrors,
+        "{card:?}"
+    );
+    let glass = analysis_changes_nothing::<f32>("../examples/scenes/glass-of-water.snl");
+    assert!(
+        glass.refraction && glass.absorption && !glass.textures,
+        "{glass:?}"
+    );
 }
