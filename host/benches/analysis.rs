@@ -35,6 +35,14 @@ fn letters(f: Features) -> String {
     .collect()
 }
 
+/// One scene's measurements.
+struct Row {
+    name: String,
+    features: Features,
+    /// CPU times (ms): specialised, assuming every feature, casting every shadow ray.
+    times: [Vec<f64>; 3],
+}
+
 fn arg<'a>(args: &'a [String], name: &str) -> Option<&'a str> {
     let i = args.iter().position(|a| a == name)?;
     args.get(i + 1).map(String::as_str)
@@ -61,8 +69,7 @@ fn main() {
     }
     files.sort();
     let load_before = loadavg();
-    // Per scene: features, CPU times specialised, assuming everything, and casting every shadow ray.
-    let mut rows: Vec<(String, Features, Vec<f64>, Vec<f64>, Vec<f64>)> = Vec::new();
+    let mut rows: Vec<Row> = Vec::new();
     let texts: Vec<String> = files
         .iter()
         .map(|p| std::fs::read_to_string(p).expect("scene file"))
@@ -89,13 +96,17 @@ fn main() {
                         .unwrap_or(path)
                         .display()
                         .to_string();
-                    rows.push((name, r.features(), Vec::new(), Vec::new(), Vec::new()));
+                    rows.push(Row {
+                        name,
+                        features: r.features(),
+                        times: Default::default(),
+                    });
                 }
                 // Round 0 warms up and is not counted.
                 if round > 0 {
-                    rows[i].2.push(t[0]);
-                    rows[i].3.push(t[1]);
-                    rows[i].4.push(t[2]);
+                    for (times, t) in rows[i].times.iter_mut().zip(t) {
+                        times.push(t);
+                    }
                 }
                 Ok(())
             })
@@ -112,11 +123,12 @@ fn main() {
     println!();
     println!("| scene | features | specialised | assuming every feature | saving | every shadow ray cast | saving |");
     println!("|---|---|---:|---:|---:|---:|---:|");
-    for (name, f, on, off, noskip) in &mut rows {
-        let (on, off, noskip) = (median(on), median(off), median(noskip));
+    for row in &mut rows {
+        let [on, off, noskip] = row.times.each_mut().map(|t| median(t));
         println!(
-            "| {name} | `{}` | {on:.2} ms | {off:.2} ms | {:.2}x | {noskip:.2} ms | {:.2}x |",
-            letters(*f),
+            "| {} | `{}` | {on:.2} ms | {off:.2} ms | {:.2}x | {noskip:.2} ms | {:.2}x |",
+            row.name,
+            letters(row.features),
             off / on,
             noskip / on
         );
