@@ -136,9 +136,12 @@ done
 # ---- determinism: the host renders every (scene, size, display, numeric) the firmware did
 echo "== host checksums of the same scenes and numeric types"
 jobs="$out/jobs.txt"
+# A scene is examples/scenes/NAME.snl, or examples/scenes/peers/NAME.snl (the business card).
 awk '{
     for (i = 2; i <= NF; i++) { split($i, kv, "="); v[kv[1]] = kv[2] }
-    print "examples/scenes/" v["scene"] ".snl", v["size"], v["display"], v["numeric"]
+    path = "examples/scenes/" v["scene"] ".snl"
+    if (system("test -f " path) != 0) path = "examples/scenes/peers/" v["scene"] ".snl"
+    print path, v["size"], v["display"], v["numeric"]
   }' "$reports" | sort -u >"$jobs"
 cargo run -q --profile test -p snell-display --example checksum <"$jobs" >"$out/host.txt"
 # The comparable part of a report: from `scene=` up to the end of the statistics.

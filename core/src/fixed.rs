@@ -302,6 +302,11 @@ impl Real for Fixed {
         Self::from_bits(self.to_bits() & !(ONE_BITS - 1))
     }
     #[inline(always)]
+    fn floor_i64(self) -> i64 {
+        // The integer part: an arithmetic shift rounds towards minus infinity, as `floor` does.
+        i64::from(self.to_bits() >> FRAC)
+    }
+    #[inline(always)]
     fn is_finite(self) -> bool {
         true
     }

@@ -285,8 +285,24 @@ impl<R: Real> Material<R> {
     /// The material at one point: a copy with every binding applied, `value(t)` being the value of texture
     /// `t` there. Colour bindings multiply the lobe's colour, weight bindings its weight (see
     /// [`TextureTarget`]).
-    pub fn shade(&self, mut value: impl FnMut(u16) -> Rgb<R>) -> Self {
-        let mut m = self.clone();
+    pub fn shade(&self, value: impl FnMut(u16) -> Rgb<R>) -> Self {
+        let mut m = Material::default();
+        self.shade_into(&mut m, value);
+        m
+    }
+
+    /// [`Material::shade`], written into `m` (whatever it held is replaced): the tracer shades a hit's
+    /// material in place instead of moving a copy through the stack.
+    pub fn shade_into(&self, m: &mut Self, mut value: impl FnMut(u16) -> Rgb<R>) {
+        // A clone without the bindings (which the shaded material does not keep), field by field.
+        m.components.clear();
+        for c in &self.components {
+            // Never full: both hold at most MAX_COMPONENTS.
+            let _ = m.components.push(*c);
+        }
+        m.dielectric = self.dielectric;
+        m.select = self.select;
+        m.bindings.clear();
         for b in &self.bindings {
             let v = value(b.texture);
             let Some(c) = m.components.get_mut(b.component as usize) else {
@@ -312,8 +328,6 @@ impl<R: Real> Material<R> {
                 }
             }
         }
-        m.bindings.clear();
-        m
     }
 
     /// The weight of the dielectric component at one point (its weight bindings applied, `value(t)` being

@@ -167,6 +167,13 @@ pub trait Real:
     }
     /// Largest integer not greater than `self`.
     fn floor(self) -> Self;
+    /// [`Real::floor`] as an integer: `self.floor().to_f64() as i64` (saturating, NaN to 0), which is
+    /// exact in every type. The default goes through `f64`, which a part without a double-precision FPU
+    /// does in software; `f32` and fixed point give the same integer without it.
+    #[inline(always)]
+    fn floor_i64(self) -> i64 {
+        self.floor().to_f64() as i64
+    }
     /// The angle of the point `(x, self)` from the positive x axis, in radians in `[-pi, pi]`
     /// (`atan2(y, x)` with `self = y`). The default goes through `f64`; floats use their own `libm` routine.
     #[inline]
@@ -281,6 +288,18 @@ macro_rules! float_real {
                 math::$floor(self)
             }
             #[inline(always)]
+            fn floor_i64(self) -> i64 {
+                let f = math::$floor(self);
+                // Within +-2^31 the integer fits an i32 (a single conversion instruction on an FPU);
+                // outside, and for NaN, the saturating conversion to i64. Both are exact: `f` is an
+                // integer, and widening to f64 first (the default) changes no value.
+                if <$t>::abs(f) < 2_147_483_648.0 {
+                    f as i32 as i64
+                } else {
+                    f as i64
+                }
+            }
+            #[inline(always)]
             fn atan2(self, x: Self) -> Self {
                 <$t as math::Atan2>::atan2(self, x)
             }
@@ -339,5 +358,76 @@ mod tests {
         assert_eq!(f32::NAN.clamp_to(0.0, 1.0), 0.0);
         assert_eq!(3.0f32.clamp_to(0.0, 1.0), 1.0);
         assert_eq!(2.0f64.with_sign_of(-0.5), -2.0);
+    }
+
+    /// `floor_i64` equals the default's `floor().to_f64() as i64` (the texture cells' integer) for edge
+    /// values and a sweep of every type's range.
+    #[test]
+    fn floor_i64_matches_the_f64_route() {
+        fn check<R: Real + core::fmt::Debug>(x: R) {
+            assert_eq!(x.floor_i64(), x.floor().to_f64() as i64, "{x:?}");
+        }
+        let edges = [
+            0.0f32,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            2.5,
+            -2.5,
+            8388607.5,
+            -8388607.5,
+            16777216.0,
+            2147483520.0,
+            2147483648.0,
+            -2147483648.0,
+            -2147483904.0,
+            4294967296.0,
+            9.3e18,
+            -9.3e18,
+            1e30,
+            -1e30,
+            f32::MAX,
+            f32::MIN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            f32::MIN_POSITIVE,
+            -f32::MIN_POSITIVE,
+            1e-45,
+            -1e-45,
+        ];
+        for x in edges {
+            check(x);
+            check(x as f64);
+            check(x.next_up());
+            check(x.next_down());
+        }
+        // Every 2^20th f32 bit pattern (both signs, all exponents).
+        for bits in (0..=u32::MAX).step_by(1 << 20) {
+            check(f32::from_bits(bits));
+            check(f32::from_bits(bits | 0x7ff));
+        }
+        #[cfg(feature = "fixed")]
+        for bits in (i32::MIN..=i32::MAX).step_by(4099) {
+            check(crate::Fixed::from_bits(bits));
+        }
+        #[cfg(feature = "fixed")]
+        for bits in [
+            i32::MIN,
+            i32::MIN + 1,
+            -65537,
+            -65536,
+            -65535,
+            -1,
+            0,
+            1,
+            65535,
+            65536,
+            i32::MAX,
+        ] {
+            check(crate::Fixed::from_bits(bits));
+        }
     }
 }

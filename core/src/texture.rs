@@ -215,11 +215,11 @@ pub enum Pattern<R> {
     },
 }
 
-/// The cell index of a coordinate (floor), as an integer (through `f64`: exact for every type; `as`
+/// The cell index of a coordinate (floor), as an integer ([`Real::floor_i64`]: exact for every type;
 /// saturates and maps NaN to 0, never panics).
 #[inline(always)]
 fn cell<R: Real>(x: R) -> i64 {
-    x.floor().to_f64() as i64
+    x.floor_i64()
 }
 
 /// `1 - |2 frac(t) - 1|`: 0 at integers, 1 half-way, continuous.

@@ -587,6 +587,8 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         let mut media = p.media;
         let mut beta = p.beta;
         let mut crossings = 0u32;
+        // The material of a textured hit, shaded in place (no copy moves through the stack).
+        let mut shaded = Material::default();
         loop {
             let hit = self.intersect(&ray, R::INFINITY);
             // Without refraction no path enters a medium.
@@ -621,8 +623,12 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             if beta.is_black() {
                 return Rgb::BLACK;
             }
-            let (mat_index, shaded) = self.surface(obj, &h);
-            let mat = shaded.as_ref().unwrap_or(&materials[mat_index as usize]);
+            let (mat_index, is_shaded) = self.surface(obj, &h, &mut shaded);
+            let mat = if is_shaded {
+                &shaded
+            } else {
+                &materials[mat_index as usize]
+            };
             let entering = ray.d.dot(h.n) < R::ZERO;
             // Facing normal: on the side the ray arrives from.
             let nf = if entering { h.n } else { -h.n };
@@ -771,25 +777,26 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     }
 
     /// The material of object `obj` at hit `h`: its index (a selection resolved to the material selected
-    /// there) and, when textures drive it, the material with their values applied.
+    /// there) and whether textures drive it; then `shaded` holds the material with their values applied
     #[inline(always)]
-    fn surface(&self, obj: usize, h: &Hit<R>) -> (u16, Option<Material<R>>) {
+    fn surface(&self, obj: usize, h: &Hit<R>, shaded: &mut Material<R>) -> (u16, bool) {
         if !self.textured() {
-            return (self.scene.objects[obj].material, None);
+            return (self.scene.objects[obj].material, false);
         }
-        self.textured_surface(obj, h)
+        self.textured_surface(obj, h, shaded)
     }
 
     /// [`Renderer::surface`] for scenes with textures, out of line so that untextured scenes do not carry
     /// it in the trace loop.
     #[inline(never)]
-    fn textured_surface(&self, obj: usize, h: &Hit<R>) -> (u16, Option<Material<R>>) {
+    fn textured_surface(&self, obj: usize, h: &Hit<R>, shaded: &mut Material<R>) -> (u16, bool) {
         let index = self.resolve(obj, h);
         let m = &self.scene.materials[index as usize];
         if m.bindings().is_empty() {
-            return (index, None);
+            return (index, false);
         }
-        (index, Some(m.shade(|t| self.texture_value(t, obj, h))))
+        m.shade_into(shaded, |t| self.texture_value(t, obj, h));
+        (index, true)
     }
 
     /// The index of the material of object `obj` at hit `h`: a selection resolved to the material selected

@@ -1,7 +1,8 @@
 //! The host's side of the firmware determinism check: renders scenes exactly as Snell's firmware does
-//! (`examples/firmware/common`: storage sized by `capacities`, the display's minimum contribution, a BVH
-//! above `FLAT_LIST_MAX` objects, one line buffer, `RadianceChecksum` around a `DisplaySink` into a
-//! `ChecksumDisplay`) and prints the same report, up to and including the statistics.
+//! (`examples/firmware/common`: storage sized by `capacities`, solid textures included and no images,
+//! the display's minimum contribution, a BVH above `FLAT_LIST_MAX` objects, one line buffer,
+//! `RadianceChecksum` around a `DisplaySink` into a `ChecksumDisplay`) and prints the same report, up to
+//! and including the statistics.
 //!
 //! Reads one job per line from standard input, `SCENE.snl WIDTHxHEIGHT DISPLAY NUMERIC [flat]`
 //! (DISPLAY: rgb565 or rgb888; NUMERIC: f32, f64 or fixed), and prints one line per job:
@@ -18,7 +19,9 @@ use std::process::ExitCode;
 use embedded_graphics::pixelcolor::{PixelColor, Rgb565, Rgb888};
 use embedded_graphics::prelude::*;
 use embedded_graphics_core::pixelcolor::raw::RawData;
-use snell_core::{Bvh, BvhNode, Light, Material, Object, Real, Renderer, Rgb, FLAT_LIST_MAX};
+use snell_core::{
+    Bvh, BvhNode, Light, Material, Object, Real, Renderer, Rgb, Texture, TriangleUv, FLAT_LIST_MAX,
+};
 use snell_display::{for_display, ChecksumDisplay, DisplayColor, DisplaySink, RadianceChecksum};
 use snell_dsl::{capacities, parse_scene, MaterialName, SceneBuffers};
 
@@ -34,7 +37,11 @@ where
     let mut materials = vec![Material::<R>::default(); caps.materials];
     let mut lights = vec![Light::<R>::default(); caps.lights];
     let mut names = vec![MaterialName::default(); caps.materials];
-    let buffers = SceneBuffers::new(&mut objects, &mut materials, &mut lights, &mut names);
+    let mut textures = vec![Texture::<R>::default(); caps.textures];
+    let mut texture_names = vec![MaterialName::default(); caps.textures];
+    let mut uvs = vec![TriangleUv::<R>::default(); caps.triangle_uvs];
+    let buffers = SceneBuffers::new(&mut objects, &mut materials, &mut lights, &mut names)
+        .with_textures(&mut textures, &mut texture_names, &mut uvs, &[]);
     let file = path.display().to_string();
     let parsed = parse_scene::<R>(&src, buffers).map_err(|e| e.report(&file, &src).to_string())?;
     let scene = for_display::<C, R>(&parsed.scene);

@@ -77,7 +77,7 @@ impl ColorName for embedded_graphics_core::pixelcolor::Rgb888 {
 }
 
 /// Parses `text` into storage taken from `arena`: exactly what [`capacities`] counts, as the host does
-/// with `Vec`s.
+/// with `Vec`s (textures too, with the feature `textures`).
 ///
 /// # Errors
 /// [`RunError::ArenaFull`] or [`RunError::Parse`].
@@ -94,6 +94,14 @@ pub fn parse_in<'m, R: Real>(
     let lights = arena.take::<Light<R>>(caps.lights)?;
     let names = arena.take::<MaterialName<'static>>(caps.materials)?;
     let buffers = SceneBuffers::new(objects, materials, lights, names);
+    // Solid textures (a firmware lends no images) and triangles' uv, when the scene has any.
+    #[cfg(feature = "textures")]
+    let buffers = {
+        let textures = arena.take::<snell_core::Texture<'m, R>>(caps.textures)?;
+        let texture_names = arena.take::<MaterialName<'static>>(caps.textures)?;
+        let uvs = arena.take::<snell_core::TriangleUv<R>>(caps.triangle_uvs)?;
+        buffers.with_textures(textures, texture_names, uvs, &[])
+    };
     parse_scene::<R>(text, buffers).map_err(|e| RunError::Parse(e.line as u32, e.column as u32))
 }
 

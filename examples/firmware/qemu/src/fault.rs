@@ -95,6 +95,11 @@ pub fn enable(scb: &mut cortex_m::peripheral::SCB, mpu: &mut cortex_m::periphera
 
 /// True when `word` is one of the words of the semihosting command line.
 pub fn command_line_has(word: &str) -> bool {
+    command_line_any(|w| w == word.as_bytes())
+}
+
+/// True when one of the words of the semihosting command line satisfies `test`.
+pub fn command_line_any(test: impl FnMut(&[u8]) -> bool) -> bool {
     let mut buf = [0u8; 128];
     // SYS_GET_CMDLINE: a block of the buffer's address and length; the host writes the command line
     // (NUL-terminated) and its length back.
@@ -106,8 +111,7 @@ pub fn command_line_has(word: &str) -> bool {
         return false;
     }
     let line = &buf[..block[1].min(buf.len())];
-    line.split(|&b| b == b' ' || b == 0)
-        .any(|w| w == word.as_bytes())
+    line.split(|&b| b == b' ' || b == 0).any(test)
 }
 
 /// Fills `arena` with a pattern and recurses until the stack overflows; the fault handler reports

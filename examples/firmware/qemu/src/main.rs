@@ -31,7 +31,18 @@ mod scenes {
     pub const PRISM: &str = include_str!("../../../scenes/prism.snl");
     pub const ABSORPTION: &str = include_str!("../../../scenes/absorption.snl");
     pub const GLASS_OF_WATER: &str = include_str!("../../../scenes/glass-of-water.snl");
+    pub const BUSINESS_CARD: &str = include_str!("../../../scenes/peers/business-card.snl");
 }
+
+/// The replica of Heckbert's business card ray tracer (five objects, a checkered floor, two bounces), at
+/// the peer's 320x240: the instructions per pixel to set against the peer's (docs/embedded.md, "Business
+/// card against its peer"). Both parts render it, in f32 and fixed point.
+const BUSINESS_CARD: SceneSpec = SceneSpec {
+    name: "business-card",
+    text: scenes::BUSINESS_CARD,
+    width: 320,
+    height: 240,
+};
 
 /// Scenes with a few objects: both parts render them at the same sizes, so their checksums agree across
 /// the two targets and with the host. Small images, so that the Cortex-M0's soft float stays quick.
@@ -86,7 +97,7 @@ mod machine {
     pub const ARENA_BYTES: usize = 4 * 1024;
     pub const SCENES: &[SceneSpec] = super::SMALL_SCENES;
     /// Rendered in f32 and fixed point only.
-    pub const LARGE_SCENES: &[SceneSpec] = &[];
+    pub const LARGE_SCENES: &[SceneSpec] = &[super::BUSINESS_CARD];
 }
 
 /// What runs on the MPS2 AN386: a Cortex-M4F, linked for 256 KiB of RAM.
@@ -99,8 +110,8 @@ mod machine {
     /// The host's stack sizes.
     pub const RAYS: usize = 16;
     pub const MEDIA: usize = 8;
-    /// A whole row of the widest image.
-    pub const SPAN: usize = 240;
+    /// A whole row of the widest image (the business card's).
+    pub const SPAN: usize = 320;
     /// Room for the striped scenes in f64 with a 240-pixel line (about 19 KiB) and more.
     pub const ARENA_BYTES: usize = 32 * 1024;
     /// Each rendered in every numeric type compiled in.
@@ -111,13 +122,16 @@ mod machine {
         super::STRIPED_SCENES[1],
     ];
     /// Rendered in f32 and fixed point only (not f64): the glass of water at the size of a 240x240
-    /// ST7789 panel, about 6 billion instructions.
-    pub const LARGE_SCENES: &[SceneSpec] = &[SceneSpec {
-        name: "glass-of-water",
-        text: GLASS_OF_WATER,
-        width: 240,
-        height: 240,
-    }];
+    /// ST7789 panel, about 6 billion instructions, and the business card.
+    pub const LARGE_SCENES: &[SceneSpec] = &[
+        SceneSpec {
+            name: "glass-of-water",
+            text: GLASS_OF_WATER,
+            width: 240,
+            height: 240,
+        },
+        super::BUSINESS_CARD,
+    ];
 }
 
 /// The scene storage: handed out once, to one [`Arena`] per scene. Not zeroed at start-up (`.uninit`);
@@ -131,10 +145,53 @@ fn SysTick() {
     icount::on_systick();
 }
 
+/// Whether to render `scene` in `numeric`: all are, unless the semihosting command line names some with
+/// `only=SCENE` and `numeric=TYPE` words (for profiling one render: docs/embedded.md).
+fn wanted(scene: &str, numeric: &str) -> bool {
+    let named = |key: &[u8], value: &str| {
+        let any = fault::command_line_any(|w| w.starts_with(key));
+        !any || fault::command_line_any(|w| {
+            w.starts_with(key) && &w[key.len()..] == value.as_bytes()
+        })
+    };
+    named(b"only=", scene) && named(b"numeric=", numeric)
+}
+
+/// `divide=N` on the semihosting command line: every image is rendered at a size N times smaller (the
+/// same view, fewer pixels), for profiling under QEMU's slow logging; 1 without it.
+fn divisor() -> u32 {
+    let mut d = 1;
+    fault::command_line_any(|w| {
+        let n = w
+            .strip_prefix(b"divide=")
+            .and_then(|n| core::str::from_utf8(n).ok());
+        if let Some(n) = n.and_then(|n| n.parse::<u32>().ok()) {
+            d = n.max(1);
+        }
+        false
+    });
+    d
+}
+
 /// Renders one scene in numeric type `R`; true on success. Not inlined, so that the copies for each
 /// numeric type do not share one large frame in `main`.
 #[inline(never)]
 fn run<R: Real>(spec: &SceneSpec, memory: &mut [MaybeUninit<u8>], out: &mut impl Write) -> bool {
+    if !wanted(spec.name, R::NAME) {
+        return true;
+    }
+    let divided;
+    let spec = match divisor() {
+        1 => spec,
+        d => {
+            divided = SceneSpec {
+                width: (spec.width / d).max(1),
+                height: (spec.height / d).max(1),
+                ..*spec
+            };
+            &divided
+        }
+    };
     let mut arena = Arena::new(memory);
     let bvh = cfg!(feature = "bvh");
     let done = render_scene::<R, Rgb565, _, { machine::RAYS }, { machine::MEDIA }>(
