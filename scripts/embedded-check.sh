@@ -193,34 +193,44 @@ fi
 if [ "$trim" = 1 ]; then
   echo "== flash and static RAM by feature set (docs/embedded.md)"
   printf "%-8s %-56s %10s %10s\n" config features flash ram
-  m0_all="f32,fixed,bvh,dielectrics,textures,image-textures"
-  m4f_all="f32,fixed,f64,bvh,dielectrics,textures,image-textures"
+  m0_all="f32,fixed,bvh,dielectrics,textures,image-textures,antialias"
+  m4f_all="f32,fixed,f64,bvh,dielectrics,textures,image-textures,antialias"
   without() { # list feature: the list without the feature (and without image-textures with textures)
     local drop=$2
     [ "$drop" = textures ] && drop="textures|image-textures"
     tr ',' '\n' <<<"$1" | grep -Evx "$drop" | paste -sd, -
   }
   variants=("m0|thumbv6m-none-eabi|size|$m0_all")
-  for f in image-textures textures dielectrics bvh fixed f32; do
+  for f in antialias image-textures textures dielectrics bvh fixed f32; do
     variants+=("m0|thumbv6m-none-eabi|size|$(without "$m0_all" "$f")")
   done
-  # (On the M0, the row without textures is the firmware as shipped.)
   variants+=(
+    "m0|thumbv6m-none-eabi|size|f32,fixed,bvh,dielectrics,textures"
     "m0|thumbv6m-none-eabi|size|fixed,dielectrics"
     "m0|thumbv6m-none-eabi|size|f32,dielectrics"
     "m4f|thumbv7em-none-eabihf|release|$m4f_all"
   )
-  for f in image-textures textures dielectrics bvh f64 fixed f32; do
+  for f in antialias image-textures textures dielectrics bvh f64 fixed f32; do
     variants+=("m4f|thumbv7em-none-eabihf|release|$(without "$m4f_all" "$f")")
   done
   variants+=(
-    "m4f|thumbv7em-none-eabihf|release|f32,fixed,bvh,dielectrics"
+    "m4f|thumbv7em-none-eabihf|release|f32,fixed,bvh,dielectrics,textures"
     "m4f|thumbv7em-none-eabihf|release|f32,dielectrics"
     "m4f|thumbv7em-none-eabihf|release|fixed,dielectrics"
   )
   for v in "${variants[@]}"; do
     IFS='|' read -r name target profile features <<<"$v"
-    build "$target" "$profile" --no-default-features --features "$features" --target-dir "$fw/target/trim"
+    trim_log="$out/trim-$name-${features//,/-}.log"
+    if ! build "$target" "$profile" --no-default-features --features "$features" \
+      --target-dir "$fw/target/trim" 2>"$trim_log"; then
+      # A feature set larger than the part's flash fails to link; say so and go on.
+      if grep -q "will not fit in region\|overflowed by" "$trim_log"; then
+        printf "%-8s %-56s %10s %10s\n" "$name" "$features" "no fit" "-"
+        continue
+      fi
+      cat "$trim_log" >&2
+      exit 1
+    fi
     read -r flash ram < <(sizes "$fw/target/trim/$target/$profile/snell-qemu")
     printf "%-8s %-56s %10s %10s\n" "$name" "$features" "$flash" "$ram"
   done
