@@ -514,6 +514,12 @@ pub(crate) fn time_render<R: Real>(
     Ok((start.elapsed().as_secs_f64(), img, stats))
 }
 
+/// A scene's name in tables and file names: its file name without the extension.
+pub(crate) fn scene_name(path: &Path) -> String {
+    path.file_stem()
+        .map_or_else(|| "scene".to_string(), |s| s.to_string_lossy().into_owned())
+}
+
 /// Benchmarks one scene file. The runs are interleaved: each round renders every configuration once, so
 /// that a change in the machine's load falls on all configurations alike rather than on a few.
 ///
@@ -526,9 +532,7 @@ pub fn bench_scene(
 ) -> Result<SceneResult, CliError> {
     let src = read_scene_file(path)?;
     let file = path.display().to_string();
-    let name = path
-        .file_stem()
-        .map_or_else(|| "scene".to_string(), |s| s.to_string_lossy().into_owned());
+    let name = scene_name(path);
     let scene_depth = with_scene::<f64, _>(&file, &src, |p| Ok(p.scene.settings.max_depth))?;
     // Row 0 is the reference; the sweep follows in order.
     let mut configs = vec![reference_config(scene_depth)];

@@ -22,7 +22,9 @@ use std::path::Path;
 use indicatif::ProgressBar;
 use snell_core::{Antialias, Stats, DEFAULT_CONTRAST};
 
-use crate::bench::{compare, csv_field, fmt_ms, median, time_render, with_renderers, BenchOptions};
+use crate::bench::{
+    compare, csv_field, fmt_ms, median, scene_name, time_render, with_renderers, BenchOptions,
+};
 use crate::bench::{ErrorMetrics, BENCH_RAYS};
 use crate::load::{read_scene_file, CliError};
 use crate::output::LinearImage;
@@ -202,9 +204,7 @@ pub fn bench_scene(
 ) -> Result<AaResult, CliError> {
     let src = read_scene_file(path)?;
     let file = path.display().to_string();
-    let name = path
-        .file_stem()
-        .map_or_else(|| "scene".to_string(), |s| s.to_string_lossy().into_owned());
+    let name = scene_name(path);
     let mut configs = vec![reference()];
     configs.extend(if opts.quick { quick_sweep() } else { sweep() });
     let mut rows: Vec<AaMeasurement> = configs
