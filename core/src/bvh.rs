@@ -390,13 +390,19 @@ impl<'a, R: Real> Bvh<'a, R> {
     /// True if any object is hit with `t < t_max`; stops at the first one found.
     #[inline]
     pub fn any_hit(&self, objects: &[Object<R>], ray: &Ray<R>, t_max: R) -> bool {
+        self.occluder(objects, ray, t_max).is_some()
+    }
+
+    /// The index of an object hit with `t < t_max`, the first one found (not necessarily the nearest).
+    #[inline]
+    pub fn occluder(&self, objects: &[Object<R>], ray: &Ray<R>, t_max: R) -> Option<usize> {
         for &i in &self.indices[self.bounded..] {
             if objects[i as usize].shape.candidate(ray, t_max).is_some() {
-                return true;
+                return Some(i as usize);
             }
         }
         if self.bounded == 0 {
-            return false;
+            return None;
         }
         let inv = Vec3::new(ray.d.x.recip(), ray.d.y.recip(), ray.d.z.recip());
         let mut stack = [0u32; MAX_DEPTH + 2];
@@ -409,7 +415,7 @@ impl<'a, R: Real> Bvh<'a, R> {
                     let (s, c) = (n.start as usize, n.count as usize);
                     for &i in &self.indices[s..s + c] {
                         if objects[i as usize].shape.candidate(ray, t_max).is_some() {
-                            return true;
+                            return Some(i as usize);
                         }
                     }
                 } else {
@@ -420,7 +426,7 @@ impl<'a, R: Real> Bvh<'a, R> {
                 }
             }
             if top == 0 {
-                return false;
+                return None;
             }
             top -= 1;
             node = stack[top] as usize;

@@ -347,17 +347,26 @@ impl<R: Real> Shape<R> {
 
     /// [`Shape::intersect`] with a sphere's hit left as its distance: the nearest-hit loops complete
     /// only the winner ([`Shape::complete`]), and shadow rays never.
-    #[inline]
+    ///
+    /// The sphere test, the commonest and the cheapest, is inlined into the loops over objects; the other
+    /// shapes are one call away, so that the loops stay small.
+    #[inline(always)]
     pub fn candidate(&self, ray: &Ray<R>, t_max: R) -> Option<Candidate<R>> {
         match self {
             Shape::Sphere(s) => s
                 .intersect_t(ray, t_max)
                 .map(|t| Candidate { t, hit: None }),
-            other => other.intersect(ray, t_max).map(|h| Candidate {
-                t: h.t,
-                hit: Some(h),
-            }),
+            other => other.candidate_full(ray, t_max),
         }
+    }
+
+    /// [`Shape::candidate`] for the shapes whose candidate is their whole hit.
+    #[inline(never)]
+    fn candidate_full(&self, ray: &Ray<R>, t_max: R) -> Option<Candidate<R>> {
+        self.intersect(ray, t_max).map(|h| Candidate {
+            t: h.t,
+            hit: Some(h),
+        })
     }
 
     /// The hit of a [`Candidate`] this shape returned for `ray`: the same as [`Shape::intersect`]'s.
@@ -460,7 +469,7 @@ impl<R: Real> Sphere<R> {
 
     /// The distance of [`Sphere::intersect`]'s hit alone: what a candidate that may lose to a nearer one,
     /// or a shadow ray, needs. [`Sphere::hit_at`] completes it.
-    #[inline]
+    #[inline(always)]
     pub fn intersect_t(&self, ray: &Ray<R>, t_max: R) -> Option<R> {
         let f = ray.o - self.center;
         let b = -f.dot(ray.d);

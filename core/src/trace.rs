@@ -128,6 +128,31 @@ pub const MAX_RAYS_PER_PIXEL: u32 = (1 << 16) - 1;
 /// the list is faster (measured by `cargo bench -p snell-core --bench bvh`, see `docs/benchmarks.md`).
 pub const FLAT_LIST_MAX: usize = 6;
 
+/// Lights (the first this many of a scene) whose last occluder [`Occluders`] remembers.
+const OCCLUDER_SLOTS: usize = 8;
+
+/// A shadow cache: per light, the object that last blocked a shadow ray toward it, tried first by the
+/// next shadow ray toward the same light, since neighbouring points are mostly shadowed by the same
+/// object. It is consulted only in scenes without dielectrics, where every object blocks light and a
+/// shadow ray asks only whether anything lies before the light: a hit on the remembered object answers
+/// that exactly as the whole search would, so the image does not depend on the cache (nor on how the
+/// image is split into spans, which each start with an empty one).
+#[derive(Clone, Copy)]
+struct Occluders {
+    last: [u32; OCCLUDER_SLOTS],
+}
+
+impl Occluders {
+    const NONE: u32 = u32::MAX;
+
+    #[inline(always)]
+    const fn new() -> Self {
+        Self {
+            last: [Self::NONE; OCCLUDER_SLOTS],
+        }
+    }
+}
+
 /// A ray waiting to be traced.
 #[derive(Clone, Copy, Debug)]
 pub struct PendingRay<R, const M: usize> {
@@ -316,6 +341,7 @@ pub struct Renderer<'s, 'a, R, const RAYS: usize = 16, const MEDIA: usize = 8> {
     analysed: Features,
     radiance_bound: R,
     skip_dark_lights: bool,
+    shadow_cache: bool,
 }
 
 fn finite_non_negative<R: Real>(c: Rgb<R>) -> bool {
@@ -367,6 +393,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             analysed: features,
             radiance_bound,
             skip_dark_lights: true,
+            shadow_cache: true,
         })
     }
 
@@ -396,6 +423,14 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     /// only measures what the skipping saves.
     pub fn set_shadow_skipping(&mut self, on: bool) {
         self.skip_dark_lights = on;
+    }
+
+    /// Whether a shadow ray through a BVH first tries the object that last blocked the same light in
+    /// the same span (the default), in scenes without dielectrics. The image is the same either way (a
+    /// hit on that object answers the query exactly as the whole search would); turning it off only
+    /// measures what the cache saves.
+    pub fn set_shadow_cache(&mut self, on: bool) {
+        self.shadow_cache = on;
     }
 
     /// Whether the trace is specialised to what the scene uses (the default): with it off, every ray
@@ -477,8 +512,14 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         out: &mut [Rgb<R>],
         stats: &mut Stats,
     ) {
+        let mut occluders = Occluders::new();
         for (i, px) in out.iter_mut().enumerate() {
-            *px = self.trace(rays.ray(x0 + i as u32, y), stats, &mut NoObserver);
+            *px = self.trace_with(
+                rays.ray(x0 + i as u32, y),
+                stats,
+                &mut NoObserver,
+                &mut occluders,
+            );
             stats.pixels += 1;
         }
     }
@@ -577,6 +618,17 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
 
     /// Traces one primary ray and returns its radiance (finite, not negative).
     pub fn trace<O: PathObserver<R>>(&self, ray: Ray<R>, stats: &mut Stats, obs: &mut O) -> Rgb<R> {
+        self.trace_with(ray, stats, obs, &mut Occluders::new())
+    }
+
+    /// [`Renderer::trace`] with the shadow cache of the pixels traced before it.
+    fn trace_with<O: PathObserver<R>>(
+        &self,
+        ray: Ray<R>,
+        stats: &mut Stats,
+        obs: &mut O,
+        occluders: &mut Occluders,
+    ) -> Rgb<R> {
         let mut stack: RayStack<R, RAYS, MEDIA> = HVec::new();
         // Capacity is at least 1, so the primary ray always fits.
         let _ = stack.push(PendingRay {
@@ -600,7 +652,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                 RayKind::Reflection => stats.reflection_rays += 1,
                 RayKind::Refraction => stats.refraction_rays += 1,
             }
-            radiance += self.trace_segment(p, &mut stack, stats, obs);
+            radiance += self.trace_segment(p, &mut stack, stats, obs, occluders);
         }
         if radiance.r.is_saturated() || radiance.g.is_saturated() || radiance.b.is_saturated() {
             stats.saturations += 1;
@@ -621,6 +673,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         stack: &mut RayStack<R, RAYS, MEDIA>,
         stats: &mut Stats,
         obs: &mut O,
+        occluders: &mut Occluders,
     ) -> Rgb<R> {
         let scene = self.scene;
         let materials = scene.materials;
@@ -765,7 +818,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                 }
             }
             if self.features.shadows && mat.needs_lights() {
-                radiance += self.direct_light(mat, &h, &ray, nsf, &media, stats);
+                radiance += self.direct_light(mat, &h, &ray, nsf, &media, stats, occluders);
             }
             let radiance = radiance * beta;
 
@@ -917,6 +970,9 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     /// (a highlight of a large exponent away from its peak underflows to exactly 0; a black lobe) the
     /// light cannot add anything and its shadow ray is skipped, counted in
     /// [`Stats::shadow_rays_skipped`]. The sum is then formed exactly as it would be without the test.
+    // The hit's shading inputs and the path's state, all needed per light: a struct for them would be
+    // built for this call alone.
+    #[allow(clippy::too_many_arguments)]
     fn direct_light(
         &self,
         mat: &Material<R>,
@@ -925,11 +981,12 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         nf: Vec3<R>,
         media: &IorStack<MEDIA>,
         stats: &mut Stats,
+        occluders: &mut Occluders,
     ) -> Rgb<R> {
         let mut out = Rgb::BLACK;
         let wo = -ray.d;
         let components = mat.components();
-        for light in self.scene.lights {
+        for (index, light) in self.scene.lights.iter().enumerate() {
             let to_light = light.position - h.p;
             let dist = to_light.length();
             if !(dist > R::ZERO) {
@@ -966,7 +1023,13 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                 continue;
             }
             let origin = offset_ray_origin(h.p, h.p_error, h.n, l);
-            let tr = self.shadow(origin, light.position, media, stats);
+            let tr = self.shadow(
+                origin,
+                light.position,
+                media,
+                stats,
+                occluders.last.get_mut(index),
+            );
             if tr.is_black() {
                 continue;
             }
@@ -984,13 +1047,15 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
 
     /// Transmittance from `origin` to a light at `target`: 0 through anything opaque; through dielectrics
     /// the product of their weights (once per medium entered) and Beer-Lambert over the distance inside.
-    /// Shadow rays go straight: no refraction, no Fresnel, hence no caustics.
+    /// Shadow rays go straight: no refraction, no Fresnel, hence no caustics. `last` is the light's entry
+    /// in the shadow cache ([`Occluders`]), if it has one.
     fn shadow(
         &self,
         origin: Vec3<R>,
         target: Vec3<R>,
         media: &IorStack<MEDIA>,
         stats: &mut Stats,
+        last: Option<&mut u32>,
     ) -> Rgb<R> {
         let materials = self.scene.materials;
         let mut o = origin;
@@ -1020,7 +1085,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                 }
                 hit
             } else {
-                return if self.any_hit(&ray, dist) {
+                return if self.occluded(&ray, dist, last) {
                     Rgb::BLACK
                 } else {
                     tr
@@ -1064,14 +1129,42 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     /// True if anything lies along `ray` before `t_max`; stops at the first hit found.
     #[inline]
     pub fn any_hit(&self, ray: &Ray<R>, t_max: R) -> bool {
+        self.occluder(ray, t_max).is_some()
+    }
+
+    /// The index of an object along `ray` before `t_max`: the first one found.
+    #[inline]
+    fn occluder(&self, ray: &Ray<R>, t_max: R) -> Option<usize> {
         #[cfg(feature = "bvh")]
         if let Some(bvh) = &self.bvh {
-            return bvh.any_hit(self.scene.objects, ray, t_max);
+            return bvh.occluder(self.scene.objects, ray, t_max);
         }
         self.scene
             .objects
             .iter()
-            .any(|o| o.shape.candidate(ray, t_max).is_some())
+            .position(|o| o.shape.candidate(ray, t_max).is_some())
+    }
+
+    /// [`Renderer::any_hit`] that tries the object in `last` first and remembers there the occluder it
+    /// finds ([`Occluders`]).
+    #[inline]
+    fn occluded(&self, ray: &Ray<R>, t_max: R, last: Option<&mut u32>) -> bool {
+        // A flat list is searched in about the time the remembered object alone takes.
+        let (Some(last), true) = (last, self.shadow_cache && self.uses_bvh()) else {
+            return self.any_hit(ray, t_max);
+        };
+        if let Some(o) = self.scene.objects.get(*last as usize) {
+            if o.shape.candidate(ray, t_max).is_some() {
+                return true;
+            }
+        }
+        match self.occluder(ray, t_max) {
+            Some(i) => {
+                *last = i as u32;
+                true
+            }
+            None => false,
+        }
     }
 }
 

@@ -7,7 +7,9 @@
 //!
 //! One-thread renders are timed twice: wall clock, and the CPU time of the rendering thread
 //! (`CLOCK_THREAD_CPUTIME_ID`), which other processes on a shared machine do not inflate (only
-//! their effect on caches and frequency remains).
+//! their effect on caches and frequency remains). Each round also renders each scene on this thread
+//! with every shadow ray cast (no skipping of dark lights) and with every shadow ray searched in full (no
+//! shadow cache), for what each saves.
 //!
 //! `cargo bench -p snell-host --bench peers [-- --rounds N]` (default 15 rounds).
 
@@ -60,10 +62,12 @@ struct Times {
     here: Vec<f64>,
     cpu: Vec<f64>,
     cpu_noskip: Vec<f64>,
+    cpu_nocache: Vec<f64>,
     pool1: Vec<f64>,
     pool2: Vec<f64>,
     ratio: Vec<f64>,
     stats: Stats,
+    bvh: bool,
 }
 
 fn main() {
@@ -104,6 +108,12 @@ fn main() {
                         let cpu1 = thread_cpu();
                         render_here(&all, p.width, p.height);
                         let noskip = ms(thread_cpu() - cpu1);
+                        // The same render searching the whole scene for every shadow ray.
+                        let mut full = *r;
+                        full.set_shadow_cache(false);
+                        let cpu2 = thread_cpu();
+                        render_here(&full, p.width, p.height);
+                        let nocache = ms(thread_cpu() - cpu2);
                         let opts = |n| RenderOptions {
                             threads: Some(n),
                             progress: false,
@@ -119,10 +129,12 @@ fn main() {
                             t.here.push(here);
                             t.cpu.push(cpu);
                             t.cpu_noskip.push(noskip);
+                            t.cpu_nocache.push(nocache);
                             t.pool1.push(pool1);
                             t.pool2.push(pool2);
                             t.ratio.push(pool1 / pool2);
                             t.stats = stats;
+                            t.bvh = r.uses_bvh();
                         }
                     }
                 }
@@ -150,6 +162,24 @@ fn main() {
             all,
             skip,
             skip / all
+        );
+    }
+    println!();
+    println!("| peer | BVH | CPU time, every shadow ray searched in full | with the shadow cache | ratio |");
+    println!("|---|---|---:|---:|---:|");
+    for (p, t) in PEERS.iter().zip(&mut times) {
+        let (full, cached) = (median(&mut t.cpu_nocache), median(&mut t.cpu));
+        println!(
+            "| {} | {} | {:.2} ms | {:.2} ms | {:.2} |",
+            p.name,
+            if t.bvh {
+                "yes"
+            } else {
+                "no (the cache is not used)"
+            },
+            full,
+            cached,
+            cached / full
         );
     }
     println!();

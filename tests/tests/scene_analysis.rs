@@ -179,3 +179,72 @@ fn the_specialised_trace_renders_the_same_images() {
         "{glass:?}"
     );
 }
+
+/// The image of `scene` at `w x h` traced span by span on this thread, spans of `span` pixels (the
+/// shadow cache starts empty in each), and the counters.
+fn render_spans<R: Real>(
+    scene: &str,
+    w: u32,
+    h: u32,
+    span: usize,
+    cache: bool,
+) -> (Vec<[f32; 3]>, Stats) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(scene);
+    let src = std::fs::read_to_string(&path).unwrap();
+    let file = path.display().to_string();
+    with_scene::<R, _>(&file, &src, |parsed| {
+        let mut accel = AccelStorage::new();
+        let mut r = accel.renderer(&file, &parsed.scene)?;
+        assert!(
+            r.uses_bvh(),
+            "{scene}: meant to exercise the BVH's shadow cache"
+        );
+        r.set_shadow_cache(cache);
+        let rays = r.camera_rays(w, h).unwrap();
+        let mut stats = Stats::default();
+        let mut out = Vec::new();
+        let mut buf = vec![snell_core::Rgb::<R>::BLACK; span];
+        for y in 0..h {
+            let mut x0 = 0;
+            while x0 < w {
+                let n = span.min((w - x0) as usize);
+                r.render_span(&rays, x0, y, &mut buf[..n], &mut stats);
+                out.extend(buf[..n].iter().map(|c| c.to_f32()));
+                x0 += n as u32;
+            }
+        }
+        Ok((out, stats))
+    })
+    .unwrap()
+}
+
+fn shadow_cache_changes_nothing<R: Real>(scene: &str) {
+    let (w, h) = (48, 36);
+    let (off, s_off) = render_spans::<R>(scene, w, h, w as usize, false);
+    for span in [1, 7, w as usize] {
+        let (on, s_on) = render_spans::<R>(scene, w, h, span, true);
+        assert!(
+            on == off,
+            "{scene} ({}): the shadow cache changed the image (spans of {span})",
+            R::NAME
+        );
+        assert_eq!(s_on, s_off, "{scene} ({}), spans of {span}", R::NAME);
+    }
+}
+
+/// A shadow ray through a BVH that first tries the object that last blocked the same light gives the
+/// image and the counters of the whole search, however the image is split into spans, in every numeric
+/// type: SPD scenes without glass, whose shadows fall from many objects (spheres, polygons, cylinders).
+#[test]
+fn the_shadow_cache_changes_nothing() {
+    for scene in [
+        "data/nff/balls2.nff",
+        "data/nff/mount1.nff",
+        "data/nff/jacks1.nff",
+        "data/nff/teapot1.nff",
+    ] {
+        shadow_cache_changes_nothing::<f64>(scene);
+        shadow_cache_changes_nothing::<f32>(scene);
+        shadow_cache_changes_nothing::<snell_core::Fixed>(scene);
+    }
+}
