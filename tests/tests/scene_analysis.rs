@@ -7,6 +7,18 @@ use std::path::Path;
 use snell_core::{Features, Real, Renderer, Stats};
 use snell_host::{render_image, with_scene, AccelStorage, RenderOptions};
 
+/// Calls `f` with the renderer the CLI would make for `scene` (a path relative to this crate).
+fn with_renderer<R: Real, T>(scene: &str, f: impl FnOnce(Renderer<'_, '_, R>) -> T) -> T {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(scene);
+    let src = std::fs::read_to_string(&path).unwrap();
+    let file = path.display().to_string();
+    with_scene::<R, _>(&file, &src, |parsed| {
+        let mut accel = AccelStorage::new();
+        Ok(f(accel.renderer(&file, &parsed.scene)?))
+    })
+    .unwrap()
+}
+
 /// The linear image and counters of `scene` at `w x h`, with shadow-ray skipping on or off.
 fn render<R: Real>(scene: &str, w: u32, h: u32, skipping: bool) -> (Vec<[f32; 3]>, Stats) {
     render_with::<R>(scene, w, h, |r| r.set_shadow_skipping(skipping)).0
@@ -20,17 +32,11 @@ fn render_with<R: Real>(
     h: u32,
     set: impl Fn(&mut Renderer<'_, '_, R>),
 ) -> ((Vec<[f32; 3]>, Stats), Features) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(scene);
-    let src = std::fs::read_to_string(&path).unwrap();
-    let file = path.display().to_string();
-    with_scene::<R, _>(&file, &src, |parsed| {
-        let mut accel = AccelStorage::new();
-        let mut r = accel.renderer(&file, &parsed.scene)?;
+    with_renderer::<R, _>(scene, |mut r| {
         set(&mut r);
         let (img, stats) = render_image(&r, w, h, RenderOptions::default()).unwrap();
-        Ok(((img.pixels, stats), r.features()))
+        ((img.pixels, stats), r.features())
     })
-    .unwrap()
 }
 
 fn skipping_changes_nothing<R: Real>(scene: &str) -> Stats {
@@ -189,12 +195,7 @@ fn render_spans<R: Real>(
     span: usize,
     cache: bool,
 ) -> (Vec<[f32; 3]>, Stats) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(scene);
-    let src = std::fs::read_to_string(&path).unwrap();
-    let file = path.display().to_string();
-    with_scene::<R, _>(&file, &src, |parsed| {
-        let mut accel = AccelStorage::new();
-        let mut r = accel.renderer(&file, &parsed.scene)?;
+    with_renderer::<R, _>(scene, |mut r| {
         assert!(
             r.uses_bvh(),
             "{scene}: meant to exercise the BVH's shadow cache"
@@ -213,9 +214,8 @@ fn render_spans<R: Real>(
                 x0 += n as u32;
             }
         }
-        Ok((out, stats))
+        (out, stats)
     })
-    .unwrap()
 }
 
 fn shadow_cache_changes_nothing<R: Real>(scene: &str) {
