@@ -48,6 +48,79 @@ fn sat(v: i64) -> i32 {
     }
 }
 
+/// Whether the target has no 32x32->64-bit multiply: ARMv6-M (Cortex-M0/M0+/M1), recognised by its lack
+/// of 32-bit compare-and-swap, which every other Arm target Snell builds for (ARMv7-M and up) has. There a
+/// 64-bit product is a call to `__aeabi_lmul` (a 64x64-bit multiply), and Snell builds its products from
+/// four 16x16->32-bit ones instead ([`mul_wide_partial`]); elsewhere it keeps the `i64` product (`smull`
+/// on the Cortex-M4F). Both give the same bits (`tests::partial_products_equal_the_wide_product`).
+macro_rules! if_no_long_multiply {
+    ($partial:expr, $wide:expr) => {{
+        #[cfg(all(target_arch = "arm", not(target_has_atomic = "32")))]
+        {
+            $partial
+        }
+        #[cfg(not(all(target_arch = "arm", not(target_has_atomic = "32"))))]
+        {
+            $wide
+        }
+    }};
+}
+
+/// The exact product `a b` of two 32-bit values.
+#[inline(always)]
+fn mul_wide(a: i32, b: i32) -> i64 {
+    if_no_long_multiply!(mul_wide_partial(a, b), a as i64 * b as i64)
+}
+
+/// `(a b + 2^15) >> 16`, the Q16.16 product rounded to nearest (ties up), saturated.
+#[inline(always)]
+fn mul_round(a: i32, b: i32) -> i32 {
+    if_no_long_multiply!(
+        sat(mul_round_partial(a, b)),
+        sat((a as i64 * b as i64 + (1 << (FRAC - 1))) >> FRAC)
+    )
+}
+
+/// The halves of `a`: `a = h 2^16 + l` with `h` in `[-2^15, 2^15)` (signed) and `l` in `[0, 2^16)`.
+#[inline(always)]
+fn halves(a: i32) -> (i32, i32) {
+    (a >> 16, a & 0xffff)
+}
+
+/// `(a b) >> 16` split as `(q, l)` with `a b = q 2^16 + l` and `l` in `[0, 2^32)`, from four 16x16-bit
+/// products, each of which fits 32 bits (`muls` on ARMv6-M): with `a = ah 2^16 + al`, `b = bh 2^16 + bl`,
+/// `a b = ah bh 2^32 + (ah bl + al bh) 2^16 + al bl`, where `|ah bh| <= 2^30`, `ah bl` and `al bh` lie in
+/// `(-2^31, 2^31)` and `al bl < 2^32`.
+#[inline(always)]
+fn mul_partial(a: i32, b: i32) -> (i64, u32) {
+    let ((ah, al), (bh, bl)) = (halves(a), halves(b));
+    let q = ((ah * bh) as i64) * (1 << 16) + (ah * bl) as i64 + (al * bh) as i64;
+    (q, (al as u32) * (bl as u32))
+}
+
+/// [`mul_wide`] from 16x16-bit products ([`mul_partial`]): `q 2^16 + l`.
+#[inline(always)]
+#[cfg_attr(
+    not(all(target_arch = "arm", not(target_has_atomic = "32"))),
+    allow(dead_code)
+)]
+pub(crate) fn mul_wide_partial(a: i32, b: i32) -> i64 {
+    let (q, l) = mul_partial(a, b);
+    q * (1 << 16) + l as i64
+}
+
+/// [`mul_round`] from 16x16-bit products: `(q 2^16 + l + 2^15) >> 16 = q + ((l + 2^15) >> 16)` exactly,
+/// since `q 2^16` is a multiple of `2^16`; `l + 2^15 <= (2^16 - 1)^2 + 2^15 < 2^32` does not overflow.
+#[inline(always)]
+#[cfg_attr(
+    not(all(target_arch = "arm", not(target_has_atomic = "32"))),
+    allow(dead_code)
+)]
+pub(crate) fn mul_round_partial(a: i32, b: i32) -> i64 {
+    let (q, l) = mul_partial(a, b);
+    q + ((l + (1 << (FRAC - 1))) >> FRAC) as i64
+}
+
 impl Fixed {
     /// The largest value.
     pub const MAX: Fixed = Fixed(I16F16::MAX);
@@ -106,8 +179,7 @@ impl Mul for Fixed {
         return Fixed(self.0.saturating_mul(o.0));
         #[cfg(not(snell_fixed_crate_ops))]
         {
-            let p = self.to_bits() as i64 * o.to_bits() as i64;
-            Self::from_bits(sat((p + (1 << (FRAC - 1))) >> FRAC))
+            Self::from_bits(mul_round(self.to_bits(), o.to_bits()))
         }
     }
 }
@@ -327,19 +399,19 @@ impl Real for Fixed {
     }
     #[inline(always)]
     fn dot3(a: [Self; 3], b: [Self; 3]) -> Self {
-        let s = a[0].to_bits() as i64 * b[0].to_bits() as i64
-            + a[1].to_bits() as i64 * b[1].to_bits() as i64
-            + a[2].to_bits() as i64 * b[2].to_bits() as i64;
+        let s = mul_wide(a[0].to_bits(), b[0].to_bits())
+            + mul_wide(a[1].to_bits(), b[1].to_bits())
+            + mul_wide(a[2].to_bits(), b[2].to_bits());
         Self::from_bits(sat((s + (1 << (FRAC - 1))) >> FRAC))
     }
     fn triple(a: crate::Vec3<Self>, b: crate::Vec3<Self>, c: crate::Vec3<Self>) -> Self {
         // The cross product in Q32.32 (|coordinates| < 2^15, so each term < 2^62), shifted to Q16.16 in
         // 64 bits, then dotted with c in 64 bits after a further shift: the sign is exact up to the last
         // shift, and the value saturates.
-        let w = |x: Self| x.to_bits() as i64;
-        let cx = (w(a.y) * w(b.z) - w(a.z) * w(b.y)) >> FRAC;
-        let cy = (w(a.z) * w(b.x) - w(a.x) * w(b.z)) >> FRAC;
-        let cz = (w(a.x) * w(b.y) - w(a.y) * w(b.x)) >> FRAC;
+        let w = |x: Self| x.to_bits();
+        let cx = (mul_wide(w(a.y), w(b.z)) - mul_wide(w(a.z), w(b.y))) >> FRAC;
+        let cy = (mul_wide(w(a.z), w(b.x)) - mul_wide(w(a.x), w(b.z))) >> FRAC;
+        let cz = (mul_wide(w(a.x), w(b.y)) - mul_wide(w(a.y), w(b.x))) >> FRAC;
         let s = (cx as i128 * w(c.x) as i128
             + cy as i128 * w(c.y) as i128
             + cz as i128 * w(c.z) as i128)
@@ -357,8 +429,8 @@ impl Real for Fixed {
         let s = v
             .iter()
             .map(|c| {
-                let b = c.to_bits() as i64;
-                (b * b) as u64
+                let b = c.to_bits();
+                mul_wide(b, b) as u64
             })
             .fold(0u64, |a, x| a.saturating_add(x));
         Self::from_bits(sat(isqrt(s) as i64))
@@ -366,8 +438,8 @@ impl Real for Fixed {
     fn sqrt_discriminant(a: Self, b: Self, c: Self) -> Option<Self> {
         // b^2 - a c in Q32.32: each product of two Q16.16 values is at most 2^62, their difference fits
         // i128; its integer square root is the Q16.16 result, rounded down.
-        let w = |x: Self| x.to_bits() as i64;
-        let d = (w(b) * w(b)) as i128 - (w(a) * w(c)) as i128;
+        let w = |x: Self| x.to_bits();
+        let d = mul_wide(w(b), w(b)) as i128 - mul_wide(w(a), w(c)) as i128;
         if d < 0 {
             return None;
         }
@@ -384,28 +456,80 @@ impl Real for Fixed {
     }
 }
 
-/// Integer square root, rounded down.
+/// Integer square root, rounded down: the digit-by-digit method, two bits of `n` per step, no division.
+/// After `k` steps the partial root is below `2^k` and the remainder at most twice it, so the first 30
+/// of the 32 steps fit 32-bit words (a 64-bit one on ARMv6-M is two registers and carries) and only the
+/// last two need 64 bits, and only from `n >= 2^60` on; leading zero digits are skipped. The
+/// same result as the 64-bit loop it replaces (`tests::isqrt_equals_the_64_bit_loop`).
 fn isqrt(n: u64) -> u64 {
-    if n == 0 {
-        return 0;
+    let (hi, lo) = ((n >> 32) as u32, n as u32);
+    if hi == 0 {
+        let (x, k) = skip_zero_digits(lo);
+        return isqrt_steps(0, 0, x, k).0 as u64;
     }
-    // Bit-by-bit method: no division, a fixed 32 iterations.
-    let mut rem = n;
-    let mut root = 0u64;
-    let mut bit = 1u64 << 62;
-    while bit > rem {
-        bit >>= 2;
+    let (x, k) = skip_zero_digits(hi);
+    let (root, rem) = isqrt_steps(0, 0, x, k);
+    if hi >> 28 == 0 {
+        // The root is below 2^30: all 32-bit.
+        return isqrt_steps(root, rem, lo, 16).0 as u64;
     }
-    while bit != 0 {
-        if rem >= root + bit {
-            rem -= root + bit;
-            root = (root >> 1) + bit;
-        } else {
-            root >>= 1;
+    let (root, rem) = isqrt_steps(root, rem, lo, 14);
+    // The last two steps: the remainder reaches 34 bits.
+    let (mut root, mut rem) = (root as u64, rem as u64);
+    for d in [(lo >> 2) & 3, lo & 3] {
+        rem = (rem << 2) | d as u64;
+        let trial = (root << 2) | 1;
+        root <<= 1;
+        if rem >= trial {
+            rem -= trial;
+            root |= 1;
         }
-        bit >>= 2;
     }
     root
+}
+
+/// `x` shifted left past its leading zero digits (pairs of bits), and how many digits remain (16 for a
+/// top digit that is not zero; 0 for `x = 0`).
+#[inline(always)]
+fn skip_zero_digits(mut x: u32) -> (u32, u32) {
+    if x == 0 {
+        return (0, 0);
+    }
+    let mut k = 16;
+    if x >> 16 == 0 {
+        x <<= 16;
+        k -= 8;
+    }
+    if x >> 24 == 0 {
+        x <<= 8;
+        k -= 4;
+    }
+    if x >> 28 == 0 {
+        x <<= 4;
+        k -= 2;
+    }
+    if x >> 30 == 0 {
+        x <<= 2;
+        k -= 1;
+    }
+    (x, k)
+}
+
+/// `k` steps of the digit-by-digit square root in 32-bit words, taking the digits from the top of `x`:
+/// valid while the root stays below `2^30` (the remainder, at most twice the root, shifted by two).
+#[inline(always)]
+fn isqrt_steps(mut root: u32, mut rem: u32, mut x: u32, k: u32) -> (u32, u32) {
+    for _ in 0..k {
+        rem = (rem << 2) | (x >> 30);
+        x <<= 2;
+        root <<= 1;
+        let trial = (root << 1) | 1;
+        if rem >= trial {
+            rem -= trial;
+            root |= 1;
+        }
+    }
+    (root, rem)
 }
 
 #[cfg(test)]
@@ -494,6 +618,174 @@ mod tests {
         assert_eq!((Fixed::MIN / Fixed::from_bits(1)), Fixed::MIN);
         // The crate's errors reach almost a whole LSB where Snell's stay within half of one.
         assert!(crate_mul_lsb > 0.99 && crate_div_lsb > 0.99);
+    }
+
+    /// A seeded generator of 32-bit operands for the sweeps: random magnitudes from 1 to 32 bits of either
+    /// sign, and every few draws a value next to a 16-bit boundary (where the halves carry) or an extreme.
+    struct Operands(u64);
+
+    impl Operands {
+        fn next(&mut self) -> i32 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let s = self.0;
+            let r = (s >> 32) as u32;
+            match (s >> 24) & 7 {
+                0 => EDGES[r as usize % EDGES.len()],
+                1 => (((r >> 16) << 16) as i32).wrapping_add(((s >> 28) & 3) as i32 - 2),
+                _ => {
+                    let width = 1 + (s >> 59) as u32;
+                    let m = (r >> (32 - width)) as i32;
+                    if s & 1 == 0 {
+                        m
+                    } else {
+                        m.wrapping_neg()
+                    }
+                }
+            }
+        }
+    }
+
+    /// The seed of the operand sweeps, and their length.
+    const SWEEP_SEED: u64 = 0x5eed_0f16;
+    const SWEEP_N: u64 = 4_000_000;
+
+    /// Operands at the edges of the halves and of the range.
+    const EDGES: [i32; 22] = [
+        0,
+        1,
+        -1,
+        2,
+        -2,
+        0x7fff,
+        0x8000,
+        -0x8000,
+        0xffff,
+        -0xffff,
+        0x1_0000,
+        -0x1_0000,
+        0x1_0001,
+        -0x1_0001,
+        0x7fff_0000,
+        i32::MIN + 0xffff,
+        0x7fff_ffff,
+        i32::MIN,
+        i32::MIN + 1,
+        0x4000_0000,
+        -0x4000_0000,
+        0x1234_5678,
+    ];
+
+    /// The 16x16-bit partial products the Cortex-M0 uses equal the `i64` product, and its rounded form the
+    /// rounded `i64` product, bit for bit: every pair of edge operands, then a seeded sweep (a failure
+    /// prints the seed; change [`SWEEP_SEED`] or [`SWEEP_N`] to widen it).
+    #[test]
+    fn partial_products_equal_the_wide_product() {
+        let check = |a: i32, b: i32, seed: u64| {
+            let p = a as i64 * b as i64;
+            assert_eq!(mul_wide_partial(a, b), p, "{a} * {b} (seed {seed:#x})");
+            assert_eq!(
+                mul_round_partial(a, b),
+                (p + (1 << 15)) >> 16,
+                "{a} * {b} rounded (seed {seed:#x})"
+            );
+            assert_eq!(mul_wide(a, b), p);
+            assert_eq!(mul_round(a, b), sat((p + (1 << 15)) >> 16));
+        };
+        for &a in &EDGES {
+            for &b in &EDGES {
+                for (da, db) in [(0, 0), (1, 0), (0, 1), (-1, -1), (1, -1)] {
+                    check(a.wrapping_add(da), b.wrapping_add(db), 0);
+                }
+            }
+        }
+        let seed = SWEEP_SEED;
+        let n = SWEEP_N;
+        let mut ops = Operands(seed);
+        for _ in 0..n {
+            let (a, b) = (ops.next(), ops.next());
+            check(a, b, seed);
+        }
+    }
+
+    /// The 64-bit bit-by-bit loop `isqrt` was before it worked in 32-bit words.
+    fn isqrt_64_bit_loop(n: u64) -> u64 {
+        if n == 0 {
+            return 0;
+        }
+        let mut rem = n;
+        let mut root = 0u64;
+        let mut bit = 1u64 << 62;
+        while bit > rem {
+            bit >>= 2;
+        }
+        while bit != 0 {
+            if rem >= root + bit {
+                rem -= root + bit;
+                root = (root >> 1) + bit;
+            } else {
+                root >>= 1;
+            }
+            bit >>= 2;
+        }
+        root
+    }
+
+    /// `isqrt` gives the old loop's result: at every square up to `2^16`, every power of two, their
+    /// neighbours, the squares and neighbours of the sweep's operands, and a seeded sweep of products and
+    /// sums of squares as the tracer forms them (a failure prints the seed).
+    #[test]
+    fn isqrt_equals_the_64_bit_loop() {
+        let check = |n: u64, seed: u64| {
+            assert_eq!(
+                isqrt(n),
+                isqrt_64_bit_loop(n),
+                "isqrt({n}) (seed {seed:#x})"
+            );
+        };
+        for r in 0..=(1u64 << 16) {
+            for n in [r * r, (r * r).wrapping_sub(1), r * r + 1, r * r + 2 * r] {
+                check(n, 0);
+            }
+        }
+        for k in 0..64 {
+            let p = 1u64 << k;
+            for n in [p, p - 1, p + 1, u64::MAX >> k, !p] {
+                check(n, 0);
+            }
+        }
+        for &e in &EDGES {
+            let r = e.unsigned_abs() as u64;
+            let sq = r * r;
+            for n in [
+                sq,
+                sq.wrapping_sub(1),
+                sq.wrapping_add(1),
+                sq.wrapping_add(2 * r),
+            ] {
+                check(n, 0);
+            }
+        }
+        let mut ops = Operands(SWEEP_SEED);
+        for i in 0..SWEEP_N {
+            let (a, b, c) = (ops.next() as i64, ops.next() as i64, ops.next() as i64);
+            let n = match i % 4 {
+                // A sum of three squares, as `norm3` forms it.
+                0 => ((a * a) as u64)
+                    .saturating_add((b * b) as u64)
+                    .saturating_add((c * c) as u64),
+                // A square, its neighbours.
+                1 => ((a * a) as u64)
+                    .wrapping_add((b & 3) as u64)
+                    .wrapping_sub(1),
+                // A discriminant-like difference, and raw 64-bit patterns.
+                2 => (a * a).abs_diff(b * c),
+                _ => ((a as u64) << 32) ^ (b as u32 as u64),
+            };
+            check(n, SWEEP_SEED);
+        }
     }
 
     #[test]

@@ -95,7 +95,7 @@ fn main() -> ! {
     };
     let base_mul = run(&ma, &mb, |x, _| x);
     let base_div = run(&da, &db, |x, _| x);
-    let rows: [(&str, &str, u64, u64); 6] = [
+    let rows: [(&str, &str, u64, u64); 10] = [
         ("mul", "snell", run(&ma, &mb, |x, y| x * y), base_mul),
         (
             "mul",
@@ -139,6 +139,30 @@ fn main() -> ! {
             }),
             base_div,
         ),
+        // The wide operations of the tracer's geometry, on the factors: a dot product (three products
+        // summed, rounded once), a length and a discriminant (an integer square root of a 64-bit sum), and
+        // the Q16.16 square root (the `fixed` crate's).
+        (
+            "dot3",
+            "snell",
+            run(&ma, &mb, |x, y| Fixed::dot3([x, y, x], [y, x, y])),
+            base_mul,
+        ),
+        (
+            "norm3",
+            "snell",
+            run(&ma, &mb, |x, y| Fixed::norm3([x, y, x])),
+            base_mul,
+        ),
+        (
+            "sqrt_discriminant",
+            "snell",
+            run(&ma, &mb, |x, y| {
+                Fixed::sqrt_discriminant(x, y, -x).unwrap_or(Fixed::ZERO)
+            }),
+            base_mul,
+        ),
+        ("sqrt", "snell", run(&ma, &mb, |x, _| x.abs().sqrt()), base_mul),
     ];
     let target = if cfg!(machine = "microbit") {
         "cortex-m0"
