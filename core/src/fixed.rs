@@ -76,7 +76,7 @@ fn mul_wide(a: i32, b: i32) -> i64 {
 #[inline(always)]
 fn mul_round(a: i32, b: i32) -> i32 {
     if_no_long_multiply!(
-        sat(mul_round_partial(a, b)),
+        mul_round_sat_partial(a, b),
         sat((a as i64 * b as i64 + (1 << (FRAC - 1))) >> FRAC)
     )
 }
@@ -98,8 +98,9 @@ fn mul_partial(a: i32, b: i32) -> (i64, u32) {
     (q, (al as u32) * (bl as u32))
 }
 
-/// [`mul_wide`] from 16x16-bit products ([`mul_partial`]): `q 2^16 + l`.
-#[inline(always)]
+/// [`mul_wide`] from 16x16-bit products ([`mul_partial`]): `q 2^16 + l`. Not inlined, as
+/// [`mul_round_sat_partial`].
+#[inline(never)]
 #[cfg_attr(
     not(all(target_arch = "arm", not(target_has_atomic = "32"))),
     allow(dead_code)
@@ -119,6 +120,17 @@ pub(crate) fn mul_wide_partial(a: i32, b: i32) -> i64 {
 pub(crate) fn mul_round_partial(a: i32, b: i32) -> i64 {
     let (q, l) = mul_partial(a, b);
     q + ((l + (1 << (FRAC - 1))) >> FRAC) as i64
+}
+
+/// [`mul_round_partial`], saturated: what `*` calls on ARMv6-M. Not inlined: inlined at every product
+/// the micro:bit firmware's code grows by about 15 KB, past its flash; a call costs a few instructions.
+#[inline(never)]
+#[cfg_attr(
+    not(all(target_arch = "arm", not(target_has_atomic = "32"))),
+    allow(dead_code)
+)]
+pub(crate) fn mul_round_sat_partial(a: i32, b: i32) -> i32 {
+    sat(mul_round_partial(a, b))
 }
 
 impl Fixed {
@@ -691,6 +703,7 @@ mod tests {
                 (p + (1 << 15)) >> 16,
                 "{a} * {b} rounded (seed {seed:#x})"
             );
+            assert_eq!(mul_round_sat_partial(a, b), sat((p + (1 << 15)) >> 16));
             assert_eq!(mul_wide(a, b), p);
             assert_eq!(mul_round(a, b), sat((p + (1 << 15)) >> 16));
         };
