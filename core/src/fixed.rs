@@ -110,27 +110,36 @@ pub(crate) fn mul_wide_partial(a: i32, b: i32) -> i64 {
     q * (1 << 16) + l as i64
 }
 
-/// [`mul_round`] from 16x16-bit products: `(q 2^16 + l + 2^15) >> 16 = q + ((l + 2^15) >> 16)` exactly,
-/// since `q 2^16` is a multiple of `2^16`; `l + 2^15 <= (2^16 - 1)^2 + 2^15 < 2^32` does not overflow.
-#[inline(always)]
-#[cfg_attr(
-    not(all(target_arch = "arm", not(target_has_atomic = "32"))),
-    allow(dead_code)
-)]
-pub(crate) fn mul_round_partial(a: i32, b: i32) -> i64 {
-    let (q, l) = mul_partial(a, b);
-    q + ((l + (1 << (FRAC - 1))) >> FRAC) as i64
-}
-
-/// [`mul_round_partial`], saturated: what `*` calls on ARMv6-M. Not inlined: inlined at every product
-/// the micro:bit firmware's code grows by about 15 KB, past its flash; a call costs a few instructions.
+/// [`mul_round`] from 16x16-bit products, saturated: what `*` calls on ARMv6-M. With [`mul_partial`]'s
+/// `a b = q 2^16 + l`, `(q 2^16 + l + 2^15) >> 16 = q + ((l + 2^15) >> 16)` exactly, since `q 2^16` is a
+/// multiple of `2^16`, and `l + 2^15 <= (2^16 - 1)^2 + 2^15 < 2^32` does not overflow; the sum is formed
+/// in 32-bit words. Not inlined: inlined at every product the micro:bit firmware's code grows by about
+/// 15 KB, past its flash, and the call is no slower (fewer registers spilled).
 #[inline(never)]
 #[cfg_attr(
     not(all(target_arch = "arm", not(target_has_atomic = "32"))),
     allow(dead_code)
 )]
 pub(crate) fn mul_round_sat_partial(a: i32, b: i32) -> i32 {
-    sat(mul_round_partial(a, b))
+    // In 32-bit words: q + ((l + 2^15) >> 16) = ah bh 2^16 + t + al bh with
+    // t = ah bl + ((al bl + 2^15) >> 16), which fits i32 (at most (2^15 - 1)(2^16 - 1) + 2^16 - 1).
+    let ((ah, al), (bh, bl)) = (halves(a), halves(b));
+    let t = ah * bl + (((al as u32) * (bl as u32) + (1 << (FRAC - 1))) >> FRAC) as i32;
+    let (m, hh) = (al * bh, ah * bh);
+    // s = t + m in (-2^32, 2^32): low word and high word (the sign words plus the carry).
+    let (s_lo, c) = (t as u32).overflowing_add(m as u32);
+    let s_hi = (t >> 31) + (m >> 31) + c as i32;
+    // + hh 2^16.
+    let (lo, c) = s_lo.overflowing_add((hh as u32) << 16);
+    let hi = s_hi + (hh >> 16) + c as i32;
+    // Saturated: the value fits 32 bits when the high word is the low word's sign.
+    if hi == (lo as i32) >> 31 {
+        lo as i32
+    } else if hi < 0 {
+        i32::MIN
+    } else {
+        i32::MAX
+    }
 }
 
 impl Fixed {
@@ -690,20 +699,19 @@ mod tests {
         0x1234_5678,
     ];
 
-    /// The 16x16-bit partial products the Cortex-M0 uses equal the `i64` product, and its rounded form the
-    /// rounded `i64` product, bit for bit: every pair of edge operands, then a seeded sweep (a failure
-    /// prints the seed; change [`SWEEP_SEED`] or [`SWEEP_N`] to widen it).
+    /// The 16x16-bit partial products the Cortex-M0 uses equal the `i64` product, and its rounded form
+    /// the rounded and saturated `i64` product, bit for bit: every pair of edge operands, then a seeded
+    /// sweep (a failure prints the seed; change [`SWEEP_SEED`] or [`SWEEP_N`] to widen it).
     #[test]
     fn partial_products_equal_the_wide_product() {
         let check = |a: i32, b: i32, seed: u64| {
             let p = a as i64 * b as i64;
             assert_eq!(mul_wide_partial(a, b), p, "{a} * {b} (seed {seed:#x})");
             assert_eq!(
-                mul_round_partial(a, b),
-                (p + (1 << 15)) >> 16,
+                mul_round_sat_partial(a, b),
+                sat((p + (1 << 15)) >> 16),
                 "{a} * {b} rounded (seed {seed:#x})"
             );
-            assert_eq!(mul_round_sat_partial(a, b), sat((p + (1 << 15)) >> 16));
             assert_eq!(mul_wide(a, b), p);
             assert_eq!(mul_round(a, b), sat((p + (1 << 15)) >> 16));
         };
