@@ -142,6 +142,61 @@ pub(crate) fn mul_round_sat_partial(a: i32, b: i32) -> i32 {
     }
 }
 
+/// `min(n / d, 2^31)` for `n < 2^48` and `0 < d <= 2^31`, rounded down: the magnitude of a quotient,
+/// where `2^31` and above saturate alike. What `/` calls on ARMv6-M instead of `__aeabi_uldivmod`
+/// (no divide instruction, and compiler-builtins' 64-bit division is built from 32-bit ones): binary long
+/// division in 32-bit words, which fits because the remainder stays below `d`. Only as many steps as the
+/// quotient can have bits, to within four: the first `s` in 3, 7, ..., 31 with `n >> s < d`, found by
+/// comparisons with constant shifts. Not inlined, as [`mul_round_sat_partial`].
+#[inline(never)]
+#[cfg_attr(
+    not(all(target_arch = "arm", not(target_has_atomic = "32"))),
+    allow(dead_code)
+)]
+pub(crate) fn div_long(n: u64, d: u32) -> u64 {
+    let below = |s: u32| n >> s < d as u64;
+    if !below(31) {
+        return 1 << 31;
+    }
+    let s = if below(15) {
+        if below(7) {
+            if below(3) {
+                3
+            } else {
+                7
+            }
+        } else if below(11) {
+            11
+        } else {
+            15
+        }
+    } else if below(23) {
+        if below(19) {
+            19
+        } else {
+            23
+        }
+    } else if below(27) {
+        27
+    } else {
+        31
+    };
+    // The remainder starts as n >> s (below d), and the low s bits of n follow, from the top of x; the
+    // quotient's bits enter x from the bottom as they leave it, so after s steps x is the quotient.
+    let (hi, lo) = ((n >> 32) as u32, n as u32);
+    let (mut rem, mut x) = ((hi << (32 - s)) | (lo >> s), lo << (32 - s));
+    for _ in 0..s {
+        // rem < d <= 2^31, so 2 rem + 1 fits.
+        rem = (rem << 1) | (x >> 31);
+        x <<= 1;
+        if rem >= d {
+            rem -= d;
+            x |= 1;
+        }
+    }
+    x as u64
+}
+
 impl Fixed {
     /// The largest value.
     pub const MAX: Fixed = Fixed(I16F16::MAX);
@@ -226,7 +281,7 @@ impl Div for Fixed {
             // Half away from zero on magnitudes, in one unsigned 64-bit division (`__aeabi_uldivmod` on
             // Arm: the signed one wraps it in sign fix-ups): |a| 2^16 + |b| / 2 < 2^48, no overflow.
             let (n, d) = (a.unsigned_abs() << FRAC, b.unsigned_abs());
-            let m = ((n + d / 2) / d) as i64;
+            let m = if_no_long_multiply!(div_long(n + d / 2, d as u32), (n + d / 2) / d) as i64;
             let q = if (a < 0) != (b < 0) { -m } else { m };
             Self::from_bits(sat(q))
         }
@@ -752,6 +807,64 @@ mod tests {
             bit >>= 2;
         }
         root
+    }
+
+    /// `div_long` is the 64-bit division it replaces on ARMv6-M, saturated at `2^31`: edge dividends and
+    /// divisors, every quotient of the sweep's operand pairs as `/` forms them, and seeded raw `n` and `d`
+    /// (a failure prints the seed).
+    #[test]
+    fn long_division_equals_the_64_bit_division() {
+        let check = |n: u64, d: u32, seed: u64| {
+            assert_eq!(
+                div_long(n, d),
+                (n / d as u64).min(1 << 31),
+                "{n} / {d} (seed {seed:#x})"
+            );
+        };
+        for &a in &EDGES {
+            for &b in &EDGES {
+                for (da, db) in [(0, 0), (1, 0), (0, 1), (-1, -1), (1, -1)] {
+                    let (a, b) = (a.wrapping_add(da), b.wrapping_add(db));
+                    if b != 0 {
+                        let d = b.unsigned_abs();
+                        check(((a.unsigned_abs() as u64) << 16) + d as u64 / 2, d, 0);
+                    }
+                }
+            }
+        }
+        for k in 0..48 {
+            for j in 0..=31 {
+                let (n, d) = (1u64 << k, 1u32 << j);
+                for (n, d) in [
+                    (n, d),
+                    (n - 1, d),
+                    (n + 1, d),
+                    (n, d.max(2) - 1),
+                    (n, d + 1),
+                ] {
+                    check(n.min((1 << 48) - 1), d.min(1 << 31), 0);
+                }
+            }
+        }
+        let mut ops = Operands(SWEEP_SEED);
+        for i in 0..SWEEP_N {
+            let (a, b, c) = (ops.next(), ops.next(), ops.next());
+            if b == 0 {
+                continue;
+            }
+            let d = b.unsigned_abs();
+            if i % 2 == 0 {
+                check(
+                    ((a.unsigned_abs() as u64) << 16) + d as u64 / 2,
+                    d,
+                    SWEEP_SEED,
+                );
+            } else {
+                // Raw: n any 48-bit value, the divisor's magnitude any bit width.
+                let n = (((a as u32 as u64) << 16) ^ (c as u32 as u64)) & ((1 << 48) - 1);
+                check(n, d, SWEEP_SEED);
+            }
+        }
     }
 
     /// `isqrt` gives the old loop's result: at every square up to `2^16`, every power of two, their
