@@ -217,8 +217,8 @@ impl Fixed {
         Fixed(I16F16::from_bits(b))
     }
 
-    /// Q32.32 as i64, for internal wide arithmetic.
-    #[inline(always)]
+    /// Q32.32 as i64 (the tests' reference `exp`).
+    #[cfg(test)]
     fn wide(self) -> i64 {
         (self.to_bits() as i64) << FRAC
     }
@@ -321,27 +321,102 @@ const LOG2E_Q32: i64 = 6_196_328_019;
 /// `2^f` for `f` in `[0, 1)` in Q32.32, by the degree-9 Taylor polynomial of `e^(f ln 2)` (error below
 /// 2^-28 over the interval, far under one Q16.16 LSB).
 fn exp2_frac_q32(f: i64) -> i64 {
-    // x = f ln 2 in [0, 0.694); e^x = sum x^k / k!, Horner form in Q32.32.
-    let x = ((f as i128 * LN2_Q32 as i128) >> 32) as i64;
-    let mut acc: i64 = 1 << 32;
-    for k in (1..=9i64).rev() {
-        acc = (1i64 << 32) + (((acc as i128 * x as i128) >> 32) as i64) / k;
+    // x = f ln 2 in [0, 0.694); e^x = sum x^k / k!, Horner form in Q32.32. Every term is non-negative
+    // and below 2^64, so the 128-bit products this was written with are 64-bit ones: x < 2^32, and the
+    // accumulator, in [1, 2) (a partial sum of e^x < 2), is 2^32 + r with r < 2^32, so
+    // (acc x) >> 32 = x + ((r x) >> 32) exactly.
+    let x = (mul_u32_wide(f as u32, LN2_Q32 as u32) >> 32) as u32;
+    let mut acc: u64 = 1 << 32;
+    for k in (1..=9u32).rev() {
+        let r = (acc - (1 << 32)) as u32;
+        acc = (1 << 32) + div_small(x as u64 + (mul_u32_wide(r, x) >> 32), k);
     }
-    acc
+    acc as i64
 }
+
+/// `floor(v / k)` for `v < 2^36` and `k` from 1 to 9, without a division: schoolbook in 12-bit digits,
+/// each digit's quotient `cur / k` (`cur < k 2^12`) as `(cur M_k) >> 19` with `M_k = floor(2^19 / k) + 1`,
+/// which is exact because the excess `cur (M_k k - 2^19) <= cur k < 2^19` stays below `2^19`, and
+/// `cur M_k < 2^32` (`tests::small_division_is_exact` checks every digit for every `k`).
+#[inline(always)]
+fn div_small(v: u64, k: u32) -> u64 {
+    const M: [u32; 10] = {
+        let mut m = [0u32; 10];
+        let mut k = 1;
+        while k < 10 {
+            m[k] = (1 << 19) / k as u32 + 1;
+            k += 1;
+        }
+        m
+    };
+    let m = M[k as usize];
+    let digit = |r: u32, d: u32| {
+        let cur = (r << 12) | d;
+        let q = (cur * m) >> 19;
+        (q, cur - q * k)
+    };
+    let (q0, r) = digit(0, (v >> 24) as u32);
+    let (q1, r) = digit(r, (v >> 12) as u32 & 0xfff);
+    let (q2, _) = digit(r, v as u32 & 0xfff);
+    ((q0 as u64) << 24) + ((q1 << 12) | q2) as u64
+}
+
+/// `1 / (2k + 1)` in Q32.32 for `k` from 1 to 6 (index `k - 1`), rounded down: the atanh series'
+/// coefficients, which were divided out at run time (six 64-bit divisions per logarithm).
+const INV_ODD_Q32: [i64; 6] = {
+    let mut t = [0i64; 6];
+    let mut k = 1;
+    while k <= 6 {
+        t[k - 1] = (1i64 << 32) / (2 * k as i64 + 1);
+        k += 1;
+    }
+    t
+};
 
 /// `ln m` for `m` in `[1, 2)` given in Q32.32, as `2 atanh((m - 1) / (m + 1))`; error below 2^-26.
 fn ln_mantissa_q32(m: i64) -> i64 {
-    let z = (((m - (1 << 32)) as i128) << 32) / ((m + (1 << 32)) as i128);
-    let z = z as i64;
-    let z2 = ((z as i128 * z as i128) >> 32) as i64;
+    // Every quantity is non-negative: z = (m - 1) / (m + 1) <= 1/3 fits 31 bits, its numerator
+    // (m - 1) 2^32 < 2^64 fits u64, and each product below is of two values under 2^31, so the 128-bit
+    // arithmetic this was written with is exactly 64-bit (products from `mul_wide`).
+    let z = ((((m - (1 << 32)) as u64) << 32) / (m + (1 << 32)) as u64) as i32;
+    let z2 = (mul_wide(z, z) >> 32) as i32;
     // z (1 + z^2/3 + z^4/5 + ... + z^12/13), z <= 1/3.
-    let mut acc: i64 = 0;
-    for k in (1..=6i64).rev() {
-        acc = ((((1i64 << 32) / (2 * k + 1) + acc) as i128 * z2 as i128) >> 32) as i64;
+    let mut acc: i32 = 0;
+    for k in (1..=6).rev() {
+        acc = (mul_wide((INV_ODD_Q32[k - 1] + acc as i64) as i32, z2) >> 32) as i32;
     }
-    let series = (((1i64 << 32) + acc) as i128 * z as i128) >> 32;
-    2 * series as i64
+    // ((2^32 + acc) z) >> 32 = z + ((acc z) >> 32).
+    let series = z as i64 + (mul_wide(acc, z) >> 32);
+    2 * series
+}
+
+/// `ln b` in Q32.32 for Q16.16 bits `b > 0`: `b = m 2^e` with `m` in `[1, 2)`.
+#[inline(always)]
+fn ln_bits_q32(b: i32) -> i64 {
+    // e = position of the top bit - 16.
+    let top = 31 - b.leading_zeros() as i64;
+    let e = top - FRAC as i64;
+    let m = ((b as i64) << 32) >> top; // Q32.32 in [1, 2)
+                                       // e ln 2 = e 2^31 + e (ln 2 - 2^31) in Q32.32 (|e| <= 16), the second factor below 2^31.
+    (e << 31) + mul_wide(e as i32, (LN2_Q32 - (1 << 31)) as i32) + ln_mantissa_q32(m)
+}
+
+/// The exact product of two unsigned 32-bit values.
+#[inline(always)]
+fn mul_u32_wide(a: u32, b: u32) -> u64 {
+    if_no_long_multiply!(mul_u32_wide_partial(a, b), a as u64 * b as u64)
+}
+
+/// [`mul_u32_wide`] from four 16x16->32-bit products (unsigned: the middle sum can carry into bit 32).
+#[inline(never)]
+#[cfg_attr(
+    not(all(target_arch = "arm", not(target_has_atomic = "32"))),
+    allow(dead_code)
+)]
+pub(crate) fn mul_u32_wide_partial(a: u32, b: u32) -> u64 {
+    let (ah, al, bh, bl) = (a >> 16, a & 0xffff, b >> 16, b & 0xffff);
+    let mid = (ah * bl) as u64 + (al * bh) as u64;
+    (((ah * bh) as u64) << 32) + (mid << 16) + (al * bl) as u64
 }
 
 impl Real for Fixed {
@@ -397,7 +472,17 @@ impl Real for Fixed {
     }
     fn exp(self) -> Self {
         // e^x = 2^(x log2 e) = 2^k 2^f.
-        let y = ((self.wide() as i128 * LOG2E_Q32 as i128) >> 32) as i64; // Q32.32
+        let b = self.to_bits();
+        // From |x| >= 16 on, k is at least 23 or below -24: saturated either way. Below it the product
+        // (b 2^16 log2 e) >> 32 = (b log2 e) >> 16 fits 64 bits, b log2 e = b 2^32 + b (log2 e - 2^32)
+        // with the second factor below 2^31: the 128-bit product this was written with, exactly.
+        if b >= 1 << 20 {
+            return Self::MAX;
+        }
+        if b <= -(1 << 20) {
+            return Self::ZERO;
+        }
+        let y = (((b as i64) << 32) + mul_wide(b, (LOG2E_Q32 - (1 << 32)) as i32)) >> FRAC; // Q32.32
         let k = y >> 32;
         if k >= 15 {
             return Self::MAX;
@@ -415,11 +500,7 @@ impl Real for Fixed {
         if b <= 0 {
             return Self::MIN;
         }
-        // b = m 2^e with m in [1, 2): e = position of the top bit - 16.
-        let top = 31 - b.leading_zeros() as i64;
-        let e = top - FRAC as i64;
-        let m = ((b as i64) << 32) >> top; // Q32.32 in [1, 2)
-        Self::from_wide(e * LN2_Q32 + ln_mantissa_q32(m))
+        Self::from_wide(ln_bits_q32(b))
     }
     fn powf(self, e: Self) -> Self {
         if e == Self::ZERO {
@@ -432,11 +513,7 @@ impl Real for Fixed {
             return Self::ONE;
         }
         // e ln x in Q32.32, without rounding ln x to Q16.16 first.
-        let b = self.to_bits();
-        let top = 31 - b.leading_zeros() as i64;
-        let ex = top - FRAC as i64;
-        let m = ((b as i64) << 32) >> top;
-        let ln = ex * LN2_Q32 + ln_mantissa_q32(m);
+        let ln = ln_bits_q32(self.to_bits());
         let y = (ln as i128 * e.to_bits() as i128) >> FRAC;
         if y > (16i128 << 32) {
             return Self::MAX;
@@ -864,6 +941,161 @@ mod tests {
                 let n = (((a as u32 as u64) << 16) ^ (c as u32 as u64)) & ((1 << 48) - 1);
                 check(n, d, SWEEP_SEED);
             }
+        }
+    }
+
+    /// `exp`, `ln` and the 128-bit helpers as they were before their products were made 64-bit and
+    /// their divisions tables and digit quotients: the reference for `exp_ln_equal_the_128_bit_forms`.
+    fn exp2_frac_q32_old(f: i64) -> i64 {
+        // x = f ln 2 in [0, 0.694); e^x = sum x^k / k!, Horner form in Q32.32.
+        let x = ((f as i128 * LN2_Q32 as i128) >> 32) as i64;
+        let mut acc: i64 = 1 << 32;
+        for k in (1..=9i64).rev() {
+            acc = (1i64 << 32) + (((acc as i128 * x as i128) >> 32) as i64) / k;
+        }
+        acc
+    }
+    fn ln_mantissa_q32_old(m: i64) -> i64 {
+        let z = (((m - (1 << 32)) as i128) << 32) / ((m + (1 << 32)) as i128);
+        let z = z as i64;
+        let z2 = ((z as i128 * z as i128) >> 32) as i64;
+        // z (1 + z^2/3 + z^4/5 + ... + z^12/13), z <= 1/3.
+        let mut acc: i64 = 0;
+        for k in (1..=6i64).rev() {
+            acc = ((((1i64 << 32) / (2 * k + 1) + acc) as i128 * z2 as i128) >> 32) as i64;
+        }
+        let series = (((1i64 << 32) + acc) as i128 * z as i128) >> 32;
+        2 * series as i64
+    }
+
+    fn ln_q32_old(b: i32) -> i64 {
+        let top = 31 - b.leading_zeros() as i64;
+        let e = top - FRAC as i64;
+        let m = ((b as i64) << 32) >> top;
+        e * LN2_Q32 + ln_mantissa_q32_old(m)
+    }
+
+    fn exp_old(x: Fixed) -> Fixed {
+        let y = ((x.wide() as i128 * LOG2E_Q32 as i128) >> 32) as i64;
+        let k = y >> 32;
+        if k >= 15 {
+            return Fixed::MAX;
+        }
+        if k < -17 {
+            return Fixed::ZERO;
+        }
+        let f = y - (k << 32);
+        let m = exp2_frac_q32_old(f);
+        let w = if k >= 0 { m << k } else { m >> (-k) };
+        Fixed::from_wide(w)
+    }
+
+    fn powf_old(x: Fixed, e: Fixed) -> Fixed {
+        if e == Fixed::ZERO {
+            return Fixed::ONE;
+        }
+        if x.to_bits() <= 0 {
+            return Fixed::ZERO;
+        }
+        if x == Fixed::ONE {
+            return Fixed::ONE;
+        }
+        let y = (ln_q32_old(x.to_bits()) as i128 * e.to_bits() as i128) >> FRAC;
+        if y > (16i128 << 32) {
+            return Fixed::MAX;
+        }
+        if y < -(12i128 << 32) {
+            return Fixed::ZERO;
+        }
+        exp_old(Fixed::from_wide(y as i64))
+    }
+
+    /// `exp` and `ln` (and the unrounded Q32.32 logarithm `powf` uses) give the 128-bit forms' results:
+    /// `exp` at every input from -32 to 32 (every value that does not saturate, and the edges where it
+    /// starts to), `ln` at every input below 64 and every 7th above, `powf` over a seeded sweep of pairs.
+    #[test]
+    fn exp_ln_equal_the_128_bit_forms() {
+        for b in -(1 << 21)..=(1 << 21) {
+            let x = Fixed::from_bits(b);
+            assert_eq!(x.exp(), exp_old(x), "exp of {b} LSB");
+        }
+        for b in [
+            i32::MIN,
+            i32::MIN + 1,
+            i32::MAX,
+            -(1 << 21) - 1,
+            (1 << 21) + 1,
+        ] {
+            let x = Fixed::from_bits(b);
+            assert_eq!(x.exp(), exp_old(x), "exp of {b} LSB");
+        }
+        let ln_check = |b: i32| {
+            assert_eq!(ln_bits_q32(b), ln_q32_old(b), "ln of {b} LSB");
+        };
+        for b in 1..(1 << 22) {
+            ln_check(b);
+        }
+        for b in ((1 << 22)..=i32::MAX).step_by(7) {
+            ln_check(b);
+        }
+        ln_check(i32::MAX);
+        let mut ops = Operands(SWEEP_SEED);
+        for _ in 0..SWEEP_N / 8 {
+            let (x, e) = (Fixed::from_bits(ops.next()), Fixed::from_bits(ops.next()));
+            // Exponents as the tracer's (Phong, up to a few thousand) and raw ones.
+            let e2 = Fixed::from_bits(e.to_bits() >> 8);
+            for e in [e, e2] {
+                assert_eq!(
+                    x.powf(e),
+                    powf_old(x, e),
+                    "{x:?}^{e:?} (seed {SWEEP_SEED:#x})"
+                );
+            }
+        }
+    }
+
+    /// `div_small`'s digit quotient is exact for every digit value and divisor, and the whole equals
+    /// the division on edges and a seeded sweep; `mul_u32_wide_partial` equals the `u64` product.
+    #[test]
+    fn small_division_and_unsigned_products_are_exact() {
+        for k in 1..=9u32 {
+            let m = (1u32 << 19) / k + 1;
+            for cur in 0..k << 12 {
+                assert_eq!(
+                    (cur as u64 * m as u64) >> 19,
+                    (cur / k) as u64,
+                    "{cur} / {k}"
+                );
+                assert!((cur as u64 * m as u64) < 1 << 32);
+            }
+            for v in [
+                0,
+                1,
+                k as u64 - 1,
+                (1 << 36) - 1,
+                (1 << 33) + 5,
+                1 << 24,
+                (1 << 24) - 1,
+            ] {
+                assert_eq!(div_small(v, k), v / k as u64, "{v} / {k}");
+            }
+        }
+        let mut ops = Operands(SWEEP_SEED);
+        for i in 0..SWEEP_N {
+            let (a, b) = (ops.next() as u32, ops.next() as u32);
+            assert_eq!(
+                mul_u32_wide_partial(a, b),
+                a as u64 * b as u64,
+                "{a} * {b} (seed {SWEEP_SEED:#x})"
+            );
+            assert_eq!(mul_u32_wide(a, b), a as u64 * b as u64);
+            let v = ((a as u64) << 4 | (b as u64 & 0xf)) & ((1 << 36) - 1);
+            let k = 1 + (i % 9) as u32;
+            assert_eq!(
+                div_small(v, k),
+                v / k as u64,
+                "{v} / {k} (seed {SWEEP_SEED:#x})"
+            );
         }
     }
 

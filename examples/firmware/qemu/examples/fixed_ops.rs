@@ -95,7 +95,7 @@ fn main() -> ! {
     };
     let base_mul = run(&ma, &mb, |x, _| x);
     let base_div = run(&da, &db, |x, _| x);
-    let rows: [(&str, &str, u64, u64); 10] = [
+    let rows: [(&str, &str, u64, u64); 13] = [
         ("mul", "snell", run(&ma, &mb, |x, y| x * y), base_mul),
         (
             "mul",
@@ -163,6 +163,18 @@ fn main() -> ! {
             base_mul,
         ),
         ("sqrt", "snell", run(&ma, &mb, |x, _| x.abs().sqrt()), base_mul),
+        // Beer-Lambert's attenuation: `exp` of the factors (|x| < 16, those above 10.4 saturate), `ln`
+        // of their magnitudes, and `powf` as Phong's, a base below one to an exponent up to 16.
+        ("exp", "snell", run(&ma, &mb, |x, _| x.exp()), base_mul),
+        ("ln", "snell", run(&ma, &mb, |x, _| x.abs().ln()), base_mul),
+        (
+            "powf",
+            "snell",
+            run(&ma, &mb, |x, y| {
+                Fixed::from_bits(x.to_bits().unsigned_abs() as i32 >> 4).powf(y.abs())
+            }),
+            base_mul,
+        ),
     ];
     let target = if cfg!(machine = "microbit") {
         "cortex-m0"
