@@ -396,8 +396,8 @@ fn ln_bits_q32(b: i32) -> i64 {
     // e = position of the top bit - 16.
     let top = 31 - b.leading_zeros() as i64;
     let e = top - FRAC as i64;
-    let m = ((b as i64) << 32) >> top; // Q32.32 in [1, 2)
-                                       // e ln 2 = e 2^31 + e (ln 2 - 2^31) in Q32.32 (|e| <= 16), the second factor below 2^31.
+    // m in [1, 2) in Q32.32; e ln 2 = e 2^31 + e (ln 2 - 2^31) (|e| <= 16), the second factor below 2^31.
+    let m = ((b as i64) << 32) >> top;
     (e << 31) + mul_wide(e as i32, (LN2_Q32 - (1 << 31)) as i32) + ln_mantissa_q32(m)
 }
 
