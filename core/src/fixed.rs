@@ -147,7 +147,10 @@ pub(crate) fn mul_round_sat_partial(a: i32, b: i32) -> i32 {
 /// (no divide instruction, and compiler-builtins' 64-bit division is built from 32-bit ones): binary long
 /// division in 32-bit words, which fits because the remainder stays below `d`. Only as many steps as the
 /// quotient can have bits, to within four: the first `s` in 3, 7, ..., 31 with `n >> s < d`, found by
-/// comparisons with constant shifts. Not inlined, as [`mul_round_sat_partial`].
+/// comparisons with constant shifts. Remainder and dividend share one 64-bit word (remainder high, the
+/// quotient's bits entering low as the dividend's leave), so that a step's shift is a 64-bit shift by
+/// one, which LLVM emits well for ARMv6-M (10 instructions a step, against 14 with two 32-bit words).
+/// Not inlined, as [`mul_round_sat_partial`].
 #[inline(never)]
 #[cfg_attr(
     not(all(target_arch = "arm", not(target_has_atomic = "32"))),
@@ -181,20 +184,21 @@ pub(crate) fn div_long(n: u64, d: u32) -> u64 {
     } else {
         31
     };
-    // The remainder starts as n >> s (below d), and the low s bits of n follow, from the top of x; the
-    // quotient's bits enter x from the bottom as they leave it, so after s steps x is the quotient.
+    // The remainder starts as n >> s (below d), and the low s bits of n follow, from the top of the low
+    // word; the quotient's bits enter it from the bottom as they leave, so after s steps it is the
+    // quotient.
     let (hi, lo) = ((n >> 32) as u32, n as u32);
-    let (mut rem, mut x) = ((hi << (32 - s)) | (lo >> s), lo << (32 - s));
+    let rem = (hi << (32 - s)) | (lo >> s);
+    let mut w = ((rem as u64) << 32) | (lo << (32 - s)) as u64;
     for _ in 0..s {
         // rem < d <= 2^31, so 2 rem + 1 fits.
-        rem = (rem << 1) | (x >> 31);
-        x <<= 1;
+        w <<= 1;
+        let rem = (w >> 32) as u32;
         if rem >= d {
-            rem -= d;
-            x |= 1;
+            w = (((rem - d) as u64) << 32) | (w as u32 | 1) as u64;
         }
     }
-    x as u64
+    w as u32 as u64
 }
 
 impl Fixed {
