@@ -149,7 +149,8 @@ pub(crate) fn mul_round_sat_partial(a: i32, b: i32) -> i32 {
 /// quotient can have bits, to within four: the first `s` in 3, 7, ..., 31 with `n >> s < d`, found by
 /// comparisons with constant shifts. Remainder and dividend share one 64-bit word (remainder high, the
 /// quotient's bits entering low as the dividend's leave), so that a step's shift is a 64-bit shift by
-/// one, which LLVM emits well for ARMv6-M (10 instructions a step, against 14 with two 32-bit words).
+/// one, which LLVM emits well for ARMv6-M (10 instructions a step, against 14 with two 32-bit words),
+/// and the steps are unrolled by four (`s` is always `4 j + 3`).
 /// Not inlined, as [`mul_round_sat_partial`].
 #[inline(never)]
 #[cfg_attr(
@@ -190,13 +191,20 @@ pub(crate) fn div_long(n: u64, d: u32) -> u64 {
     let (hi, lo) = ((n >> 32) as u32, n as u32);
     let rem = (hi << (32 - s)) | (lo >> s);
     let mut w = ((rem as u64) << 32) | (lo << (32 - s)) as u64;
-    for _ in 0..s {
+    let step = |w: u64| {
         // rem < d <= 2^31, so 2 rem + 1 fits.
-        w <<= 1;
+        let w = w << 1;
         let rem = (w >> 32) as u32;
         if rem >= d {
-            w = (((rem - d) as u64) << 32) | (w as u32 | 1) as u64;
+            (((rem - d) as u64) << 32) | (w as u32 | 1) as u64
+        } else {
+            w
         }
+    };
+    // s = 4 j + 3: three steps, then j rounds of four (unrolled: a quarter of the loop's overhead).
+    w = step(step(step(w)));
+    for _ in 0..s / 4 {
+        w = step(step(step(step(w))));
     }
     w as u32 as u64
 }
