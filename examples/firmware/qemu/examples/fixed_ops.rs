@@ -1,7 +1,9 @@
 //! Instructions per Q16.16 multiplication and division on the target: Snell's own operations
 //! (`snell_core::Fixed`'s `*` and `/`, rounded to nearest in one 64-bit step) against the `fixed` crate's
 //! `I16F16::saturating_mul` / `saturating_div` (what `Fixed` would call instead) and their wrapping
-//! variants, on the same operands. Prints one line per operation over semihosting and exits.
+//! variants, on the same operands; then Snell's other wide operations (`dot3`, `norm3`,
+//! `sqrt_discriminant`, `sqrt`, `exp`, `ln`, `powf`). Prints one line per operation over semihosting and
+//! exits.
 //!
 //! ```sh
 //! cd examples/firmware
