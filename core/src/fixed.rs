@@ -48,6 +48,167 @@ fn sat(v: i64) -> i32 {
     }
 }
 
+/// Whether the target has no 32x32->64-bit multiply: ARMv6-M (Cortex-M0/M0+/M1), recognised by its lack
+/// of 32-bit compare-and-swap, which every other Arm target Snell builds for (ARMv7-M and up) has. There a
+/// 64-bit product is a call to `__aeabi_lmul` (a 64x64-bit multiply), and Snell builds its products from
+/// four 16x16->32-bit ones instead ([`mul_wide_partial`]); elsewhere it keeps the `i64` product (`smull`
+/// on the Cortex-M4F). Both give the same bits (`tests::partial_products_equal_the_wide_product`).
+macro_rules! if_no_long_multiply {
+    ($partial:expr, $wide:expr) => {{
+        #[cfg(all(target_arch = "arm", not(target_has_atomic = "32")))]
+        {
+            $partial
+        }
+        #[cfg(not(all(target_arch = "arm", not(target_has_atomic = "32"))))]
+        {
+            $wide
+        }
+    }};
+}
+
+/// The exact product `a b` of two 32-bit values.
+#[inline(always)]
+fn mul_wide(a: i32, b: i32) -> i64 {
+    if_no_long_multiply!(mul_wide_partial(a, b), a as i64 * b as i64)
+}
+
+/// `(a b + 2^15) >> 16`, the Q16.16 product rounded to nearest (ties up), saturated.
+#[inline(always)]
+fn mul_round(a: i32, b: i32) -> i32 {
+    if_no_long_multiply!(
+        mul_round_sat_partial(a, b),
+        sat((a as i64 * b as i64 + (1 << (FRAC - 1))) >> FRAC)
+    )
+}
+
+/// The halves of `a`: `a = h 2^16 + l` with `h` in `[-2^15, 2^15)` (signed) and `l` in `[0, 2^16)`.
+#[inline(always)]
+fn halves(a: i32) -> (i32, i32) {
+    (a >> 16, a & 0xffff)
+}
+
+/// `(a b) >> 16` split as `(q, l)` with `a b = q 2^16 + l` and `l` in `[0, 2^32)`, from four 16x16-bit
+/// products, each of which fits 32 bits (`muls` on ARMv6-M): with `a = ah 2^16 + al`, `b = bh 2^16 + bl`,
+/// `a b = ah bh 2^32 + (ah bl + al bh) 2^16 + al bl`, where `|ah bh| <= 2^30`, `ah bl` and `al bh` lie in
+/// `(-2^31, 2^31)` and `al bl < 2^32`.
+#[inline(always)]
+fn mul_partial(a: i32, b: i32) -> (i64, u32) {
+    let ((ah, al), (bh, bl)) = (halves(a), halves(b));
+    let q = ((ah * bh) as i64) * (1 << 16) + (ah * bl) as i64 + (al * bh) as i64;
+    (q, (al as u32) * (bl as u32))
+}
+
+/// [`mul_wide`] from 16x16-bit products ([`mul_partial`]): `q 2^16 + l`. Not inlined, as
+/// [`mul_round_sat_partial`].
+#[inline(never)]
+#[cfg_attr(
+    not(all(target_arch = "arm", not(target_has_atomic = "32"))),
+    allow(dead_code)
+)]
+pub(crate) fn mul_wide_partial(a: i32, b: i32) -> i64 {
+    let (q, l) = mul_partial(a, b);
+    q * (1 << 16) + l as i64
+}
+
+/// [`mul_round`] from 16x16-bit products, saturated: what `*` calls on ARMv6-M. With [`mul_partial`]'s
+/// `a b = q 2^16 + l`, `(q 2^16 + l + 2^15) >> 16 = q + ((l + 2^15) >> 16)` exactly, since `q 2^16` is a
+/// multiple of `2^16`, and `l + 2^15 <= (2^16 - 1)^2 + 2^15 < 2^32` does not overflow; the sum is formed
+/// in 32-bit words. Not inlined: inlined at every product the micro:bit firmware's code grows by about
+/// 15 KB, past its flash, and the call is no slower (fewer registers spilled).
+#[inline(never)]
+#[cfg_attr(
+    not(all(target_arch = "arm", not(target_has_atomic = "32"))),
+    allow(dead_code)
+)]
+pub(crate) fn mul_round_sat_partial(a: i32, b: i32) -> i32 {
+    // In 32-bit words: q + ((l + 2^15) >> 16) = ah bh 2^16 + t + al bh with
+    // t = ah bl + ((al bl + 2^15) >> 16), which fits i32 (at most (2^15 - 1)(2^16 - 1) + 2^16 - 1).
+    let ((ah, al), (bh, bl)) = (halves(a), halves(b));
+    let t = ah * bl + (((al as u32) * (bl as u32) + (1 << (FRAC - 1))) >> FRAC) as i32;
+    let (m, hh) = (al * bh, ah * bh);
+    // s = t + m in (-2^32, 2^32): low word and high word (the sign words plus the carry).
+    let (s_lo, c) = (t as u32).overflowing_add(m as u32);
+    let s_hi = (t >> 31) + (m >> 31) + c as i32;
+    // + hh 2^16.
+    let (lo, c) = s_lo.overflowing_add((hh as u32) << 16);
+    let hi = s_hi + (hh >> 16) + c as i32;
+    // Saturated: the value fits 32 bits when the high word is the low word's sign.
+    if hi == (lo as i32) >> 31 {
+        lo as i32
+    } else if hi < 0 {
+        i32::MIN
+    } else {
+        i32::MAX
+    }
+}
+
+/// `min(n / d, 2^31)` for `n < 2^48` and `0 < d <= 2^31`, rounded down: the magnitude of a quotient,
+/// where `2^31` and above saturate alike. What `/` calls on ARMv6-M instead of `__aeabi_uldivmod`
+/// (no divide instruction, and compiler-builtins' 64-bit division is built from 32-bit ones): binary long
+/// division in 32-bit words, which fits because the remainder stays below `d`. Only as many steps as the
+/// quotient can have bits, to within four: the first `s` in 3, 7, ..., 31 with `n >> s < d`, found by
+/// comparisons with constant shifts. Remainder and dividend share one 64-bit word (remainder high, the
+/// quotient's bits entering low as the dividend's leave), so that a step's shift is a 64-bit shift by
+/// one, which LLVM emits well for ARMv6-M (10 instructions a step, against 14 with two 32-bit words),
+/// and the steps are unrolled by four (`s` is always `4 j + 3`).
+/// Not inlined, as [`mul_round_sat_partial`].
+#[inline(never)]
+#[cfg_attr(
+    not(all(target_arch = "arm", not(target_has_atomic = "32"))),
+    allow(dead_code)
+)]
+pub(crate) fn div_long(n: u64, d: u32) -> u64 {
+    let below = |s: u32| n >> s < d as u64;
+    if !below(31) {
+        return 1 << 31;
+    }
+    let s = if below(15) {
+        if below(7) {
+            if below(3) {
+                3
+            } else {
+                7
+            }
+        } else if below(11) {
+            11
+        } else {
+            15
+        }
+    } else if below(23) {
+        if below(19) {
+            19
+        } else {
+            23
+        }
+    } else if below(27) {
+        27
+    } else {
+        31
+    };
+    // The remainder starts as n >> s (below d), and the low s bits of n follow, from the top of the low
+    // word; the quotient's bits enter it from the bottom as they leave, so after s steps it is the
+    // quotient.
+    let (hi, lo) = ((n >> 32) as u32, n as u32);
+    let rem = (hi << (32 - s)) | (lo >> s);
+    let mut w = ((rem as u64) << 32) | (lo << (32 - s)) as u64;
+    let step = |w: u64| {
+        // rem < d <= 2^31, so 2 rem + 1 fits.
+        let w = w << 1;
+        let rem = (w >> 32) as u32;
+        if rem >= d {
+            (((rem - d) as u64) << 32) | (w as u32 | 1) as u64
+        } else {
+            w
+        }
+    };
+    // s = 4 j + 3: three steps, then j rounds of four (unrolled: a quarter of the loop's overhead).
+    w = step(step(step(w)));
+    for _ in 0..s / 4 {
+        w = step(step(step(step(w))));
+    }
+    w as u32 as u64
+}
+
 impl Fixed {
     /// The largest value.
     pub const MAX: Fixed = Fixed(I16F16::MAX);
@@ -68,8 +229,8 @@ impl Fixed {
         Fixed(I16F16::from_bits(b))
     }
 
-    /// Q32.32 as i64, for internal wide arithmetic.
-    #[inline(always)]
+    /// Q32.32 as i64 (the tests' reference `exp`).
+    #[cfg(test)]
     fn wide(self) -> i64 {
         (self.to_bits() as i64) << FRAC
     }
@@ -106,8 +267,7 @@ impl Mul for Fixed {
         return Fixed(self.0.saturating_mul(o.0));
         #[cfg(not(snell_fixed_crate_ops))]
         {
-            let p = self.to_bits() as i64 * o.to_bits() as i64;
-            Self::from_bits(sat((p + (1 << (FRAC - 1))) >> FRAC))
+            Self::from_bits(mul_round(self.to_bits(), o.to_bits()))
         }
     }
 }
@@ -133,7 +293,7 @@ impl Div for Fixed {
             // Half away from zero on magnitudes, in one unsigned 64-bit division (`__aeabi_uldivmod` on
             // Arm: the signed one wraps it in sign fix-ups): |a| 2^16 + |b| / 2 < 2^48, no overflow.
             let (n, d) = (a.unsigned_abs() << FRAC, b.unsigned_abs());
-            let m = ((n + d / 2) / d) as i64;
+            let m = if_no_long_multiply!(div_long(n + d / 2, d as u32), (n + d / 2) / d) as i64;
             let q = if (a < 0) != (b < 0) { -m } else { m };
             Self::from_bits(sat(q))
         }
@@ -173,27 +333,102 @@ const LOG2E_Q32: i64 = 6_196_328_019;
 /// `2^f` for `f` in `[0, 1)` in Q32.32, by the degree-9 Taylor polynomial of `e^(f ln 2)` (error below
 /// 2^-28 over the interval, far under one Q16.16 LSB).
 fn exp2_frac_q32(f: i64) -> i64 {
-    // x = f ln 2 in [0, 0.694); e^x = sum x^k / k!, Horner form in Q32.32.
-    let x = ((f as i128 * LN2_Q32 as i128) >> 32) as i64;
-    let mut acc: i64 = 1 << 32;
-    for k in (1..=9i64).rev() {
-        acc = (1i64 << 32) + (((acc as i128 * x as i128) >> 32) as i64) / k;
+    // x = f ln 2 in [0, 0.694); e^x = sum x^k / k!, Horner form in Q32.32. Every term is non-negative
+    // and below 2^64, so the 128-bit products this was written with are 64-bit ones: x < 2^32, and the
+    // accumulator, in [1, 2) (a partial sum of e^x < 2), is 2^32 + r with r < 2^32, so
+    // (acc x) >> 32 = x + ((r x) >> 32) exactly.
+    let x = (mul_u32_wide(f as u32, LN2_Q32 as u32) >> 32) as u32;
+    let mut acc: u64 = 1 << 32;
+    for k in (1..=9u32).rev() {
+        let r = (acc - (1 << 32)) as u32;
+        acc = (1 << 32) + div_small(x as u64 + (mul_u32_wide(r, x) >> 32), k);
     }
-    acc
+    acc as i64
 }
+
+/// `floor(v / k)` for `v < 2^36` and `k` from 1 to 9, without a division: schoolbook in 12-bit digits,
+/// each digit's quotient `cur / k` (`cur < k 2^12`) as `(cur M_k) >> 19` with `M_k = floor(2^19 / k) + 1`,
+/// which is exact because the excess `cur (M_k k - 2^19) <= cur k < 2^19` stays below `2^19`, and
+/// `cur M_k < 2^32` (`tests::small_division_is_exact` checks every digit for every `k`).
+#[inline(always)]
+fn div_small(v: u64, k: u32) -> u64 {
+    const M: [u32; 10] = {
+        let mut m = [0u32; 10];
+        let mut k = 1;
+        while k < 10 {
+            m[k] = (1 << 19) / k as u32 + 1;
+            k += 1;
+        }
+        m
+    };
+    let m = M[k as usize];
+    let digit = |r: u32, d: u32| {
+        let cur = (r << 12) | d;
+        let q = (cur * m) >> 19;
+        (q, cur - q * k)
+    };
+    let (q0, r) = digit(0, (v >> 24) as u32);
+    let (q1, r) = digit(r, (v >> 12) as u32 & 0xfff);
+    let (q2, _) = digit(r, v as u32 & 0xfff);
+    ((q0 as u64) << 24) + ((q1 << 12) | q2) as u64
+}
+
+/// `1 / (2k + 1)` in Q32.32 for `k` from 1 to 6 (index `k - 1`), rounded down: the atanh series'
+/// coefficients, which were divided out at run time (six 64-bit divisions per logarithm).
+const INV_ODD_Q32: [i64; 6] = {
+    let mut t = [0i64; 6];
+    let mut k = 1;
+    while k <= 6 {
+        t[k - 1] = (1i64 << 32) / (2 * k as i64 + 1);
+        k += 1;
+    }
+    t
+};
 
 /// `ln m` for `m` in `[1, 2)` given in Q32.32, as `2 atanh((m - 1) / (m + 1))`; error below 2^-26.
 fn ln_mantissa_q32(m: i64) -> i64 {
-    let z = (((m - (1 << 32)) as i128) << 32) / ((m + (1 << 32)) as i128);
-    let z = z as i64;
-    let z2 = ((z as i128 * z as i128) >> 32) as i64;
+    // Every quantity is non-negative: z = (m - 1) / (m + 1) <= 1/3 fits 31 bits, its numerator
+    // (m - 1) 2^32 < 2^64 fits u64, and each product below is of two values under 2^31, so the 128-bit
+    // arithmetic this was written with is exactly 64-bit (products from `mul_wide`).
+    let z = ((((m - (1 << 32)) as u64) << 32) / (m + (1 << 32)) as u64) as i32;
+    let z2 = (mul_wide(z, z) >> 32) as i32;
     // z (1 + z^2/3 + z^4/5 + ... + z^12/13), z <= 1/3.
-    let mut acc: i64 = 0;
-    for k in (1..=6i64).rev() {
-        acc = ((((1i64 << 32) / (2 * k + 1) + acc) as i128 * z2 as i128) >> 32) as i64;
+    let mut acc: i32 = 0;
+    for k in (1..=6).rev() {
+        acc = (mul_wide((INV_ODD_Q32[k - 1] + acc as i64) as i32, z2) >> 32) as i32;
     }
-    let series = (((1i64 << 32) + acc) as i128 * z as i128) >> 32;
-    2 * series as i64
+    // ((2^32 + acc) z) >> 32 = z + ((acc z) >> 32).
+    let series = z as i64 + (mul_wide(acc, z) >> 32);
+    2 * series
+}
+
+/// `ln b` in Q32.32 for Q16.16 bits `b > 0`: `b = m 2^e` with `m` in `[1, 2)`.
+#[inline(always)]
+fn ln_bits_q32(b: i32) -> i64 {
+    // e = position of the top bit - 16.
+    let top = 31 - b.leading_zeros() as i64;
+    let e = top - FRAC as i64;
+    // m in [1, 2) in Q32.32; e ln 2 = e 2^31 + e (ln 2 - 2^31) (|e| <= 16), the second factor below 2^31.
+    let m = ((b as i64) << 32) >> top;
+    (e << 31) + mul_wide(e as i32, (LN2_Q32 - (1 << 31)) as i32) + ln_mantissa_q32(m)
+}
+
+/// The exact product of two unsigned 32-bit values.
+#[inline(always)]
+fn mul_u32_wide(a: u32, b: u32) -> u64 {
+    if_no_long_multiply!(mul_u32_wide_partial(a, b), a as u64 * b as u64)
+}
+
+/// [`mul_u32_wide`] from four 16x16->32-bit products (unsigned: the middle sum can carry into bit 32).
+#[inline(never)]
+#[cfg_attr(
+    not(all(target_arch = "arm", not(target_has_atomic = "32"))),
+    allow(dead_code)
+)]
+pub(crate) fn mul_u32_wide_partial(a: u32, b: u32) -> u64 {
+    let (ah, al, bh, bl) = (a >> 16, a & 0xffff, b >> 16, b & 0xffff);
+    let mid = (ah * bl) as u64 + (al * bh) as u64;
+    (((ah * bh) as u64) << 32) + (mid << 16) + (al * bl) as u64
 }
 
 impl Real for Fixed {
@@ -249,7 +484,17 @@ impl Real for Fixed {
     }
     fn exp(self) -> Self {
         // e^x = 2^(x log2 e) = 2^k 2^f.
-        let y = ((self.wide() as i128 * LOG2E_Q32 as i128) >> 32) as i64; // Q32.32
+        let b = self.to_bits();
+        // From |x| >= 16 on, k is at least 23 or below -24: saturated either way. Below it the product
+        // (b 2^16 log2 e) >> 32 = (b log2 e) >> 16 fits 64 bits, b log2 e = b 2^32 + b (log2 e - 2^32)
+        // with the second factor below 2^31: the 128-bit product this was written with, exactly.
+        if b >= 1 << 20 {
+            return Self::MAX;
+        }
+        if b <= -(1 << 20) {
+            return Self::ZERO;
+        }
+        let y = (((b as i64) << 32) + mul_wide(b, (LOG2E_Q32 - (1 << 32)) as i32)) >> FRAC; // Q32.32
         let k = y >> 32;
         if k >= 15 {
             return Self::MAX;
@@ -267,11 +512,7 @@ impl Real for Fixed {
         if b <= 0 {
             return Self::MIN;
         }
-        // b = m 2^e with m in [1, 2): e = position of the top bit - 16.
-        let top = 31 - b.leading_zeros() as i64;
-        let e = top - FRAC as i64;
-        let m = ((b as i64) << 32) >> top; // Q32.32 in [1, 2)
-        Self::from_wide(e * LN2_Q32 + ln_mantissa_q32(m))
+        Self::from_wide(ln_bits_q32(b))
     }
     fn powf(self, e: Self) -> Self {
         if e == Self::ZERO {
@@ -284,11 +525,7 @@ impl Real for Fixed {
             return Self::ONE;
         }
         // e ln x in Q32.32, without rounding ln x to Q16.16 first.
-        let b = self.to_bits();
-        let top = 31 - b.leading_zeros() as i64;
-        let ex = top - FRAC as i64;
-        let m = ((b as i64) << 32) >> top;
-        let ln = ex * LN2_Q32 + ln_mantissa_q32(m);
+        let ln = ln_bits_q32(self.to_bits());
         let y = (ln as i128 * e.to_bits() as i128) >> FRAC;
         if y > (16i128 << 32) {
             return Self::MAX;
@@ -327,19 +564,19 @@ impl Real for Fixed {
     }
     #[inline(always)]
     fn dot3(a: [Self; 3], b: [Self; 3]) -> Self {
-        let s = a[0].to_bits() as i64 * b[0].to_bits() as i64
-            + a[1].to_bits() as i64 * b[1].to_bits() as i64
-            + a[2].to_bits() as i64 * b[2].to_bits() as i64;
+        let s = mul_wide(a[0].to_bits(), b[0].to_bits())
+            + mul_wide(a[1].to_bits(), b[1].to_bits())
+            + mul_wide(a[2].to_bits(), b[2].to_bits());
         Self::from_bits(sat((s + (1 << (FRAC - 1))) >> FRAC))
     }
     fn triple(a: crate::Vec3<Self>, b: crate::Vec3<Self>, c: crate::Vec3<Self>) -> Self {
         // The cross product in Q32.32 (|coordinates| < 2^15, so each term < 2^62), shifted to Q16.16 in
         // 64 bits, then dotted with c in 64 bits after a further shift: the sign is exact up to the last
         // shift, and the value saturates.
-        let w = |x: Self| x.to_bits() as i64;
-        let cx = (w(a.y) * w(b.z) - w(a.z) * w(b.y)) >> FRAC;
-        let cy = (w(a.z) * w(b.x) - w(a.x) * w(b.z)) >> FRAC;
-        let cz = (w(a.x) * w(b.y) - w(a.y) * w(b.x)) >> FRAC;
+        let w = |x: Self| x.to_bits();
+        let cx = (mul_wide(w(a.y), w(b.z)) - mul_wide(w(a.z), w(b.y))) >> FRAC;
+        let cy = (mul_wide(w(a.z), w(b.x)) - mul_wide(w(a.x), w(b.z))) >> FRAC;
+        let cz = (mul_wide(w(a.x), w(b.y)) - mul_wide(w(a.y), w(b.x))) >> FRAC;
         let s = (cx as i128 * w(c.x) as i128
             + cy as i128 * w(c.y) as i128
             + cz as i128 * w(c.z) as i128)
@@ -357,8 +594,8 @@ impl Real for Fixed {
         let s = v
             .iter()
             .map(|c| {
-                let b = c.to_bits() as i64;
-                (b * b) as u64
+                let b = c.to_bits();
+                mul_wide(b, b) as u64
             })
             .fold(0u64, |a, x| a.saturating_add(x));
         Self::from_bits(sat(isqrt(s) as i64))
@@ -366,8 +603,8 @@ impl Real for Fixed {
     fn sqrt_discriminant(a: Self, b: Self, c: Self) -> Option<Self> {
         // b^2 - a c in Q32.32: each product of two Q16.16 values is at most 2^62, their difference fits
         // i128; its integer square root is the Q16.16 result, rounded down.
-        let w = |x: Self| x.to_bits() as i64;
-        let d = (w(b) * w(b)) as i128 - (w(a) * w(c)) as i128;
+        let w = |x: Self| x.to_bits();
+        let d = mul_wide(w(b), w(b)) as i128 - mul_wide(w(a), w(c)) as i128;
         if d < 0 {
             return None;
         }
@@ -384,28 +621,80 @@ impl Real for Fixed {
     }
 }
 
-/// Integer square root, rounded down.
+/// Integer square root, rounded down: the digit-by-digit method, two bits of `n` per step, no division.
+/// After `k` steps the partial root is below `2^k` and the remainder at most twice it, so the first 30
+/// of the 32 steps fit 32-bit words (a 64-bit one on ARMv6-M is two registers and carries) and only the
+/// last two need 64 bits, and only from `n >= 2^60` on; leading zero digits are skipped. The
+/// same result as the 64-bit loop it replaces (`tests::isqrt_equals_the_64_bit_loop`).
 fn isqrt(n: u64) -> u64 {
-    if n == 0 {
-        return 0;
+    let (hi, lo) = ((n >> 32) as u32, n as u32);
+    if hi == 0 {
+        let (x, k) = skip_zero_digits(lo);
+        return isqrt_steps(0, 0, x, k).0 as u64;
     }
-    // Bit-by-bit method: no division, a fixed 32 iterations.
-    let mut rem = n;
-    let mut root = 0u64;
-    let mut bit = 1u64 << 62;
-    while bit > rem {
-        bit >>= 2;
+    let (x, k) = skip_zero_digits(hi);
+    let (root, rem) = isqrt_steps(0, 0, x, k);
+    if hi >> 28 == 0 {
+        // The root is below 2^30: all 32-bit.
+        return isqrt_steps(root, rem, lo, 16).0 as u64;
     }
-    while bit != 0 {
-        if rem >= root + bit {
-            rem -= root + bit;
-            root = (root >> 1) + bit;
-        } else {
-            root >>= 1;
+    let (root, rem) = isqrt_steps(root, rem, lo, 14);
+    // The last two steps: the remainder reaches 34 bits.
+    let (mut root, mut rem) = (root as u64, rem as u64);
+    for d in [(lo >> 2) & 3, lo & 3] {
+        rem = (rem << 2) | d as u64;
+        let trial = (root << 2) | 1;
+        root <<= 1;
+        if rem >= trial {
+            rem -= trial;
+            root |= 1;
         }
-        bit >>= 2;
     }
     root
+}
+
+/// `x` shifted left past its leading zero digits (pairs of bits), and how many digits remain (16 for a
+/// top digit that is not zero; 0 for `x = 0`).
+#[inline(always)]
+fn skip_zero_digits(mut x: u32) -> (u32, u32) {
+    if x == 0 {
+        return (0, 0);
+    }
+    let mut k = 16;
+    if x >> 16 == 0 {
+        x <<= 16;
+        k -= 8;
+    }
+    if x >> 24 == 0 {
+        x <<= 8;
+        k -= 4;
+    }
+    if x >> 28 == 0 {
+        x <<= 4;
+        k -= 2;
+    }
+    if x >> 30 == 0 {
+        x <<= 2;
+        k -= 1;
+    }
+    (x, k)
+}
+
+/// `k` steps of the digit-by-digit square root in 32-bit words, taking the digits from the top of `x`:
+/// valid while the root stays below `2^30` (the remainder, at most twice the root, shifted by two).
+#[inline(always)]
+fn isqrt_steps(mut root: u32, mut rem: u32, mut x: u32, k: u32) -> (u32, u32) {
+    for _ in 0..k {
+        rem = (rem << 2) | (x >> 30);
+        x <<= 2;
+        root <<= 1;
+        let trial = (root << 1) | 1;
+        if rem >= trial {
+            rem -= trial;
+            root |= 1;
+        }
+    }
+    (root, rem)
 }
 
 #[cfg(test)]
@@ -494,6 +783,387 @@ mod tests {
         assert_eq!((Fixed::MIN / Fixed::from_bits(1)), Fixed::MIN);
         // The crate's errors reach almost a whole LSB where Snell's stay within half of one.
         assert!(crate_mul_lsb > 0.99 && crate_div_lsb > 0.99);
+    }
+
+    /// A seeded generator of 32-bit operands for the sweeps: random magnitudes from 1 to 32 bits of either
+    /// sign, and every few draws a value next to a 16-bit boundary (where the halves carry) or an extreme.
+    struct Operands(u64);
+
+    impl Operands {
+        fn next(&mut self) -> i32 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let s = self.0;
+            let r = (s >> 32) as u32;
+            match (s >> 24) & 7 {
+                0 => EDGES[r as usize % EDGES.len()],
+                1 => (((r >> 16) << 16) as i32).wrapping_add(((s >> 28) & 3) as i32 - 2),
+                _ => {
+                    let width = 1 + (s >> 59) as u32;
+                    let m = (r >> (32 - width)) as i32;
+                    if s & 1 == 0 {
+                        m
+                    } else {
+                        m.wrapping_neg()
+                    }
+                }
+            }
+        }
+    }
+
+    /// The seed of the operand sweeps, and their length.
+    const SWEEP_SEED: u64 = 0x5eed_0f16;
+    const SWEEP_N: u64 = 4_000_000;
+
+    /// Operands at the edges of the halves and of the range.
+    const EDGES: [i32; 22] = [
+        0,
+        1,
+        -1,
+        2,
+        -2,
+        0x7fff,
+        0x8000,
+        -0x8000,
+        0xffff,
+        -0xffff,
+        0x1_0000,
+        -0x1_0000,
+        0x1_0001,
+        -0x1_0001,
+        0x7fff_0000,
+        i32::MIN + 0xffff,
+        0x7fff_ffff,
+        i32::MIN,
+        i32::MIN + 1,
+        0x4000_0000,
+        -0x4000_0000,
+        0x1234_5678,
+    ];
+
+    /// The 16x16-bit partial products the Cortex-M0 uses equal the `i64` product, and its rounded form
+    /// the rounded and saturated `i64` product, bit for bit: every pair of edge operands, then a seeded
+    /// sweep (a failure prints the seed; change [`SWEEP_SEED`] or [`SWEEP_N`] to widen it).
+    #[test]
+    fn partial_products_equal_the_wide_product() {
+        let check = |a: i32, b: i32, seed: u64| {
+            let p = a as i64 * b as i64;
+            assert_eq!(mul_wide_partial(a, b), p, "{a} * {b} (seed {seed:#x})");
+            assert_eq!(
+                mul_round_sat_partial(a, b),
+                sat((p + (1 << 15)) >> 16),
+                "{a} * {b} rounded (seed {seed:#x})"
+            );
+            assert_eq!(mul_wide(a, b), p);
+            assert_eq!(mul_round(a, b), sat((p + (1 << 15)) >> 16));
+        };
+        for &a in &EDGES {
+            for &b in &EDGES {
+                for (da, db) in [(0, 0), (1, 0), (0, 1), (-1, -1), (1, -1)] {
+                    check(a.wrapping_add(da), b.wrapping_add(db), 0);
+                }
+            }
+        }
+        let seed = SWEEP_SEED;
+        let n = SWEEP_N;
+        let mut ops = Operands(seed);
+        for _ in 0..n {
+            let (a, b) = (ops.next(), ops.next());
+            check(a, b, seed);
+        }
+    }
+
+    /// The 64-bit bit-by-bit loop `isqrt` was before it worked in 32-bit words.
+    fn isqrt_64_bit_loop(n: u64) -> u64 {
+        if n == 0 {
+            return 0;
+        }
+        let mut rem = n;
+        let mut root = 0u64;
+        let mut bit = 1u64 << 62;
+        while bit > rem {
+            bit >>= 2;
+        }
+        while bit != 0 {
+            if rem >= root + bit {
+                rem -= root + bit;
+                root = (root >> 1) + bit;
+            } else {
+                root >>= 1;
+            }
+            bit >>= 2;
+        }
+        root
+    }
+
+    /// `div_long` is the 64-bit division it replaces on ARMv6-M, saturated at `2^31`: edge dividends and
+    /// divisors, every quotient of the sweep's operand pairs as `/` forms them, and seeded raw `n` and `d`
+    /// (a failure prints the seed).
+    #[test]
+    fn long_division_equals_the_64_bit_division() {
+        let check = |n: u64, d: u32, seed: u64| {
+            assert_eq!(
+                div_long(n, d),
+                (n / d as u64).min(1 << 31),
+                "{n} / {d} (seed {seed:#x})"
+            );
+        };
+        for &a in &EDGES {
+            for &b in &EDGES {
+                for (da, db) in [(0, 0), (1, 0), (0, 1), (-1, -1), (1, -1)] {
+                    let (a, b) = (a.wrapping_add(da), b.wrapping_add(db));
+                    if b != 0 {
+                        let d = b.unsigned_abs();
+                        check(((a.unsigned_abs() as u64) << 16) + d as u64 / 2, d, 0);
+                    }
+                }
+            }
+        }
+        for k in 0..48 {
+            for j in 0..=31 {
+                let (n, d) = (1u64 << k, 1u32 << j);
+                for (n, d) in [
+                    (n, d),
+                    (n - 1, d),
+                    (n + 1, d),
+                    (n, d.max(2) - 1),
+                    (n, d + 1),
+                ] {
+                    check(n.min((1 << 48) - 1), d.min(1 << 31), 0);
+                }
+            }
+        }
+        let mut ops = Operands(SWEEP_SEED);
+        for i in 0..SWEEP_N {
+            let (a, b, c) = (ops.next(), ops.next(), ops.next());
+            if b == 0 {
+                continue;
+            }
+            let d = b.unsigned_abs();
+            if i % 2 == 0 {
+                check(
+                    ((a.unsigned_abs() as u64) << 16) + d as u64 / 2,
+                    d,
+                    SWEEP_SEED,
+                );
+            } else {
+                // Raw: n any 48-bit value, the divisor's magnitude any bit width.
+                let n = (((a as u32 as u64) << 16) ^ (c as u32 as u64)) & ((1 << 48) - 1);
+                check(n, d, SWEEP_SEED);
+            }
+        }
+    }
+
+    /// `exp`, `ln` and the 128-bit helpers as they were before their products were made 64-bit and
+    /// their divisions tables and digit quotients: the reference for `exp_ln_equal_the_128_bit_forms`.
+    fn exp2_frac_q32_old(f: i64) -> i64 {
+        // x = f ln 2 in [0, 0.694); e^x = sum x^k / k!, Horner form in Q32.32.
+        let x = ((f as i128 * LN2_Q32 as i128) >> 32) as i64;
+        let mut acc: i64 = 1 << 32;
+        for k in (1..=9i64).rev() {
+            acc = (1i64 << 32) + (((acc as i128 * x as i128) >> 32) as i64) / k;
+        }
+        acc
+    }
+    fn ln_mantissa_q32_old(m: i64) -> i64 {
+        let z = (((m - (1 << 32)) as i128) << 32) / ((m + (1 << 32)) as i128);
+        let z = z as i64;
+        let z2 = ((z as i128 * z as i128) >> 32) as i64;
+        // z (1 + z^2/3 + z^4/5 + ... + z^12/13), z <= 1/3.
+        let mut acc: i64 = 0;
+        for k in (1..=6i64).rev() {
+            acc = ((((1i64 << 32) / (2 * k + 1) + acc) as i128 * z2 as i128) >> 32) as i64;
+        }
+        let series = (((1i64 << 32) + acc) as i128 * z as i128) >> 32;
+        2 * series as i64
+    }
+
+    fn ln_q32_old(b: i32) -> i64 {
+        let top = 31 - b.leading_zeros() as i64;
+        let e = top - FRAC as i64;
+        let m = ((b as i64) << 32) >> top;
+        e * LN2_Q32 + ln_mantissa_q32_old(m)
+    }
+
+    fn exp_old(x: Fixed) -> Fixed {
+        let y = ((x.wide() as i128 * LOG2E_Q32 as i128) >> 32) as i64;
+        let k = y >> 32;
+        if k >= 15 {
+            return Fixed::MAX;
+        }
+        if k < -17 {
+            return Fixed::ZERO;
+        }
+        let f = y - (k << 32);
+        let m = exp2_frac_q32_old(f);
+        let w = if k >= 0 { m << k } else { m >> (-k) };
+        Fixed::from_wide(w)
+    }
+
+    fn powf_old(x: Fixed, e: Fixed) -> Fixed {
+        if e == Fixed::ZERO {
+            return Fixed::ONE;
+        }
+        if x.to_bits() <= 0 {
+            return Fixed::ZERO;
+        }
+        if x == Fixed::ONE {
+            return Fixed::ONE;
+        }
+        let y = (ln_q32_old(x.to_bits()) as i128 * e.to_bits() as i128) >> FRAC;
+        if y > (16i128 << 32) {
+            return Fixed::MAX;
+        }
+        if y < -(12i128 << 32) {
+            return Fixed::ZERO;
+        }
+        exp_old(Fixed::from_wide(y as i64))
+    }
+
+    /// `exp` and `ln` (and the unrounded Q32.32 logarithm `powf` uses) give the 128-bit forms' results:
+    /// `exp` at every input from -32 to 32 (every value that does not saturate, and the edges where it
+    /// starts to), `ln` at every input below 64 and every 7th above, `powf` over a seeded sweep of pairs.
+    #[test]
+    fn exp_ln_equal_the_128_bit_forms() {
+        for b in -(1 << 21)..=(1 << 21) {
+            let x = Fixed::from_bits(b);
+            assert_eq!(x.exp(), exp_old(x), "exp of {b} LSB");
+        }
+        for b in [
+            i32::MIN,
+            i32::MIN + 1,
+            i32::MAX,
+            -(1 << 21) - 1,
+            (1 << 21) + 1,
+        ] {
+            let x = Fixed::from_bits(b);
+            assert_eq!(x.exp(), exp_old(x), "exp of {b} LSB");
+        }
+        let ln_check = |b: i32| {
+            assert_eq!(ln_bits_q32(b), ln_q32_old(b), "ln of {b} LSB");
+        };
+        for b in 1..(1 << 22) {
+            ln_check(b);
+        }
+        for b in ((1 << 22)..=i32::MAX).step_by(7) {
+            ln_check(b);
+        }
+        ln_check(i32::MAX);
+        let mut ops = Operands(SWEEP_SEED);
+        for _ in 0..SWEEP_N / 8 {
+            let (x, e) = (Fixed::from_bits(ops.next()), Fixed::from_bits(ops.next()));
+            // Exponents as the tracer's (Phong, up to a few thousand) and raw ones.
+            let e2 = Fixed::from_bits(e.to_bits() >> 8);
+            for e in [e, e2] {
+                assert_eq!(
+                    x.powf(e),
+                    powf_old(x, e),
+                    "{x:?}^{e:?} (seed {SWEEP_SEED:#x})"
+                );
+            }
+        }
+    }
+
+    /// `div_small`'s digit quotient is exact for every digit value and divisor, and the whole equals
+    /// the division on edges and a seeded sweep; `mul_u32_wide_partial` equals the `u64` product.
+    #[test]
+    fn small_division_and_unsigned_products_are_exact() {
+        for k in 1..=9u32 {
+            let m = (1u32 << 19) / k + 1;
+            for cur in 0..k << 12 {
+                assert_eq!(
+                    (cur as u64 * m as u64) >> 19,
+                    (cur / k) as u64,
+                    "{cur} / {k}"
+                );
+                assert!((cur as u64 * m as u64) < 1 << 32);
+            }
+            for v in [
+                0,
+                1,
+                k as u64 - 1,
+                (1 << 36) - 1,
+                (1 << 33) + 5,
+                1 << 24,
+                (1 << 24) - 1,
+            ] {
+                assert_eq!(div_small(v, k), v / k as u64, "{v} / {k}");
+            }
+        }
+        let mut ops = Operands(SWEEP_SEED);
+        for i in 0..SWEEP_N {
+            let (a, b) = (ops.next() as u32, ops.next() as u32);
+            assert_eq!(
+                mul_u32_wide_partial(a, b),
+                a as u64 * b as u64,
+                "{a} * {b} (seed {SWEEP_SEED:#x})"
+            );
+            assert_eq!(mul_u32_wide(a, b), a as u64 * b as u64);
+            let v = ((a as u64) << 4 | (b as u64 & 0xf)) & ((1 << 36) - 1);
+            let k = 1 + (i % 9) as u32;
+            assert_eq!(
+                div_small(v, k),
+                v / k as u64,
+                "{v} / {k} (seed {SWEEP_SEED:#x})"
+            );
+        }
+    }
+
+    /// `isqrt` gives the old loop's result: at every square up to `2^16`, every power of two, their
+    /// neighbours, the squares and neighbours of the sweep's operands, and a seeded sweep of products and
+    /// sums of squares as the tracer forms them (a failure prints the seed).
+    #[test]
+    fn isqrt_equals_the_64_bit_loop() {
+        let check = |n: u64, seed: u64| {
+            assert_eq!(
+                isqrt(n),
+                isqrt_64_bit_loop(n),
+                "isqrt({n}) (seed {seed:#x})"
+            );
+        };
+        for r in 0..=(1u64 << 16) {
+            for n in [r * r, (r * r).wrapping_sub(1), r * r + 1, r * r + 2 * r] {
+                check(n, 0);
+            }
+        }
+        for k in 0..64 {
+            let p = 1u64 << k;
+            for n in [p, p - 1, p + 1, u64::MAX >> k, !p] {
+                check(n, 0);
+            }
+        }
+        for &e in &EDGES {
+            let r = e.unsigned_abs() as u64;
+            let sq = r * r;
+            for n in [
+                sq,
+                sq.wrapping_sub(1),
+                sq.wrapping_add(1),
+                sq.wrapping_add(2 * r),
+            ] {
+                check(n, 0);
+            }
+        }
+        let mut ops = Operands(SWEEP_SEED);
+        for i in 0..SWEEP_N {
+            let (a, b, c) = (ops.next() as i64, ops.next() as i64, ops.next() as i64);
+            let n = match i % 4 {
+                // A sum of three squares, as `norm3` forms it.
+                0 => ((a * a) as u64)
+                    .saturating_add((b * b) as u64)
+                    .saturating_add((c * c) as u64),
+                // A square, its neighbours.
+                1 => ((a * a) as u64)
+                    .wrapping_add((b & 3) as u64)
+                    .wrapping_sub(1),
+                // A discriminant-like difference, and raw 64-bit patterns.
+                2 => (a * a).abs_diff(b * c),
+                _ => ((a as u64) << 32) ^ (b as u32 as u64),
+            };
+            check(n, SWEEP_SEED);
+        }
     }
 
     #[test]

@@ -1,7 +1,9 @@
 //! Instructions per Q16.16 multiplication and division on the target: Snell's own operations
 //! (`snell_core::Fixed`'s `*` and `/`, rounded to nearest in one 64-bit step) against the `fixed` crate's
 //! `I16F16::saturating_mul` / `saturating_div` (what `Fixed` would call instead) and their wrapping
-//! variants, on the same operands. Prints one line per operation over semihosting and exits.
+//! variants, on the same operands; then Snell's other wide operations (`dot3`, `norm3`,
+//! `sqrt_discriminant`, `sqrt`, `exp`, `ln`, `powf`). Prints one line per operation over semihosting and
+//! exits.
 //!
 //! ```sh
 //! cd examples/firmware
@@ -95,7 +97,7 @@ fn main() -> ! {
     };
     let base_mul = run(&ma, &mb, |x, _| x);
     let base_div = run(&da, &db, |x, _| x);
-    let rows: [(&str, &str, u64, u64); 6] = [
+    let rows: [(&str, &str, u64, u64); 13] = [
         ("mul", "snell", run(&ma, &mb, |x, y| x * y), base_mul),
         (
             "mul",
@@ -138,6 +140,42 @@ fn main() -> ! {
                 }
             }),
             base_div,
+        ),
+        // The wide operations of the tracer's geometry, on the factors: a dot product (three products
+        // summed, rounded once), a length and a discriminant (an integer square root of a 64-bit sum), and
+        // the Q16.16 square root (the `fixed` crate's).
+        (
+            "dot3",
+            "snell",
+            run(&ma, &mb, |x, y| Fixed::dot3([x, y, x], [y, x, y])),
+            base_mul,
+        ),
+        (
+            "norm3",
+            "snell",
+            run(&ma, &mb, |x, y| Fixed::norm3([x, y, x])),
+            base_mul,
+        ),
+        (
+            "sqrt_discriminant",
+            "snell",
+            run(&ma, &mb, |x, y| {
+                Fixed::sqrt_discriminant(x, y, -x).unwrap_or(Fixed::ZERO)
+            }),
+            base_mul,
+        ),
+        ("sqrt", "snell", run(&ma, &mb, |x, _| x.abs().sqrt()), base_mul),
+        // Beer-Lambert's attenuation: `exp` of the factors (|x| < 16, those above 10.4 saturate), `ln`
+        // of their magnitudes, and `powf` as Phong's, a base below one to an exponent up to 16.
+        ("exp", "snell", run(&ma, &mb, |x, _| x.exp()), base_mul),
+        ("ln", "snell", run(&ma, &mb, |x, _| x.abs().ln()), base_mul),
+        (
+            "powf",
+            "snell",
+            run(&ma, &mb, |x, y| {
+                Fixed::from_bits(x.to_bits().unsigned_abs() as i32 >> 4).powf(y.abs())
+            }),
+            base_mul,
         ),
     ];
     let target = if cfg!(machine = "microbit") {
