@@ -164,7 +164,12 @@ fn main() -> ! {
             }),
             base_mul,
         ),
-        ("sqrt", "snell", run(&ma, &mb, |x, _| x.abs().sqrt()), base_mul),
+        (
+            "sqrt",
+            "snell",
+            run(&ma, &mb, |x, _| x.abs().sqrt()),
+            base_mul,
+        ),
         // Beer-Lambert's attenuation: `exp` of the factors (|x| < 16, those above 10.4 saturate), `ln`
         // of their magnitudes, and `powf` as Phong's, a base below one to an exponent up to 16.
         ("exp", "snell", run(&ma, &mb, |x, _| x.exp()), base_mul),
