@@ -35,7 +35,7 @@
 use crate::feature::ANTIALIAS;
 use crate::real::Real;
 use crate::scene::{CameraRays, GridPoints};
-use crate::trace::{NoObserver, Renderer, SceneError, Stats};
+use crate::trace::{Renderer, SceneError, Stats, TraceScratch};
 use crate::vec3::Rgb;
 
 /// The most samples per pixel: a stratified grid of 16 x 16, or adaptive subdivision into 16 x 16 squares
@@ -457,29 +457,42 @@ impl<'r, 's, 'a, R: Real, const RAYS: usize, const MEDIA: usize>
                 self.renderer.render_span(&self.rays, x0, y, out, stats)
             }
             Antialias::Stratified { side } => {
+                let mut ts = TraceScratch::new();
                 for (i, px) in out.iter_mut().enumerate() {
-                    *px = self.stratified(x0 + i as u32, y, side as u32, stats);
+                    *px = self.stratified(x0 + i as u32, y, side as u32, stats, &mut ts);
                     stats.pixels += 1;
                 }
             }
             Antialias::Adaptive { depth, contrast } => {
-                self.adaptive_span(x0, y, out, scratch, state, depth, contrast, stats)
+                let mut ts = TraceScratch::new();
+                self.adaptive_span(x0, y, out, scratch, state, depth, contrast, stats, &mut ts)
             }
         }
     }
 
+    /// The sample at grid point `(x, y)`; `ts` is the span's (see [`TraceScratch`]).
     #[inline]
-    fn trace(&self, x: u32, y: u32, stats: &mut Stats) -> Rgb<R> {
-        self.renderer
-            .trace(self.rays.ray(x, y), stats, &mut NoObserver)
+    fn trace(&self, x: u32, y: u32, stats: &mut Stats, ts: &mut TraceScratch<R>) -> Rgb<R> {
+        self.renderer.trace_in_span(self.rays.ray(x, y), stats, ts)
     }
 
     /// The mean of the `side x side` cell centres of pixel `(x, y)`.
-    fn stratified(&self, x: u32, y: u32, side: u32, stats: &mut Stats) -> Rgb<R> {
+    fn stratified(
+        &self,
+        x: u32,
+        y: u32,
+        side: u32,
+        stats: &mut Stats,
+        ts: &mut TraceScratch<R>,
+    ) -> Rgb<R> {
         let mut sum = [0f64; 3];
         for j in 0..side {
             for i in 0..side {
-                add(&mut sum, self.trace(side * x + i, side * y + j, stats), 1.0);
+                add(
+                    &mut sum,
+                    self.trace(side * x + i, side * y + j, stats, ts),
+                    1.0,
+                );
             }
         }
         let n = (side * side) as f64;
@@ -497,6 +510,7 @@ impl<'r, 's, 'a, R: Real, const RAYS: usize, const MEDIA: usize>
         depth: u8,
         contrast: R,
         stats: &mut Stats,
+        ts: &mut TraceScratch<R>,
     ) {
         let m = 1u32 << depth;
         let last = m as usize;
@@ -524,25 +538,25 @@ impl<'r, 's, 'a, R: Real, const RAYS: usize, const MEDIA: usize>
                 let tl = if x < state.top_end {
                     row[x as usize]
                 } else {
-                    self.trace(cx, cy, stats)
+                    self.trace(cx, cy, stats, ts)
                 };
                 grid.set(0, 0, tl);
             }
             if !grid.has(0, last) {
-                grid.set(0, last, self.trace(cx, cy + m, stats));
+                grid.set(0, last, self.trace(cx, cy + m, stats, ts));
             }
             let right = x as usize + 1;
             let tr = if x + 1 < state.top_end {
                 row[right]
             } else {
-                let c = self.trace(cx + m, cy, stats);
+                let c = self.trace(cx + m, cy, stats, ts);
                 row[right] = c;
                 state.top_end = x + 2;
                 c
             };
             grid.set(last, 0, tr);
-            grid.set(last, last, self.trace(cx + m, cy + m, stats));
-            *px = self.subdivide(&mut grid, cx, cy, depth, contrast, stats);
+            grid.set(last, last, self.trace(cx + m, cy + m, stats, ts));
+            *px = self.subdivide(&mut grid, cx, cy, depth, contrast, stats, ts);
             stats.pixels += 1;
             row[x as usize] = grid.get(0, last);
             grid.carry();
@@ -565,6 +579,7 @@ impl<'r, 's, 'a, R: Real, const RAYS: usize, const MEDIA: usize>
 
     /// The value of the pixel whose grid holds its four corners: Whitted's subdivision with the centre
     /// test, depth first.
+    #[allow(clippy::too_many_arguments)]
     fn subdivide(
         &self,
         grid: &mut PixelGrid<'_, R>,
@@ -573,6 +588,7 @@ impl<'r, 's, 'a, R: Real, const RAYS: usize, const MEDIA: usize>
         depth: u8,
         contrast: R,
         stats: &mut Stats,
+        ts: &mut TraceScratch<R>,
     ) -> Rgb<R> {
         let m = 1usize << depth;
         // (column, row, level) of the squares still to look at.
@@ -602,10 +618,10 @@ impl<'r, 's, 'a, R: Real, const RAYS: usize, const MEDIA: usize>
                 // The finest square, and an edge (or other detail) in it: its centre too, and
                 // (T + M) / 2, which halves the mean error of a straight edge across the square that
                 // the corners alone make (from a quarter of the square to an eighth).
-                let centre = self.renderer.trace(
+                let centre = self.renderer.trace_in_span(
                     self.centres.ray(cx + i as u32, cy + j as u32),
                     stats,
-                    &mut NoObserver,
+                    ts,
                 );
                 for v in c {
                     add(&mut sum, v, w / 2.0);
@@ -614,7 +630,7 @@ impl<'r, 's, 'a, R: Real, const RAYS: usize, const MEDIA: usize>
                 continue;
             }
             let h = s / 2;
-            let centre = self.sample(grid, cx, cy, i + h, j + h, stats);
+            let centre = self.sample(grid, cx, cy, i + h, j + h, stats, ts);
             let mean = (c[0] + c[1] + c[2] + c[3]) * (R::HALF * R::HALF);
             if !self.differ(&[mean, centre], contrast) {
                 // Linear across the square: the corners' mean is right, and with the centre
@@ -627,7 +643,7 @@ impl<'r, 's, 'a, R: Real, const RAYS: usize, const MEDIA: usize>
                 continue;
             }
             for (a, b) in [(i + h, j), (i, j + h), (i + s, j + h), (i + h, j + s)] {
-                self.sample(grid, cx, cy, a, b, stats);
+                self.sample(grid, cx, cy, a, b, stats, ts);
             }
             // Pushed in reverse, so the top-left square is looked at first.
             for (a, b) in [(i + h, j + h), (i, j + h), (i + h, j), (i, j)] {
@@ -640,6 +656,7 @@ impl<'r, 's, 'a, R: Real, const RAYS: usize, const MEDIA: usize>
 
     /// The sample at grid point `(i, j)` of the pixel whose top-left corner is `(cx, cy)`, traced if the
     /// grid does not hold it yet.
+    #[allow(clippy::too_many_arguments)]
     fn sample(
         &self,
         grid: &mut PixelGrid<'_, R>,
@@ -648,9 +665,10 @@ impl<'r, 's, 'a, R: Real, const RAYS: usize, const MEDIA: usize>
         i: usize,
         j: usize,
         stats: &mut Stats,
+        ts: &mut TraceScratch<R>,
     ) -> Rgb<R> {
         if !grid.has(i, j) {
-            let v = self.trace(cx + i as u32, cy + j as u32, stats);
+            let v = self.trace(cx + i as u32, cy + j as u32, stats, ts);
             grid.set(i, j, v);
         }
         grid.get(i, j)

@@ -153,6 +153,24 @@ impl Occluders {
     }
 }
 
+/// What the trace keeps from one sample to the next of a span: the shadow cache ([`Occluders`]) and the
+/// buffer a textured hit's material is shaded into (each hit replaces what it held, so it carries
+/// nothing from one hit to the next; kept here only so that it is not set up again per ray segment).
+pub(crate) struct TraceScratch<R> {
+    occluders: Occluders,
+    shaded: Material<R>,
+}
+
+impl<R: Real> TraceScratch<R> {
+    #[inline(always)]
+    pub(crate) fn new() -> Self {
+        Self {
+            occluders: Occluders::new(),
+            shaded: Material::default(),
+        }
+    }
+}
+
 /// A ray waiting to be traced.
 #[derive(Clone, Copy, Debug)]
 pub struct PendingRay<R, const M: usize> {
@@ -512,13 +530,13 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         out: &mut [Rgb<R>],
         stats: &mut Stats,
     ) {
-        let mut occluders = Occluders::new();
+        let mut scratch = TraceScratch::new();
         for (i, px) in out.iter_mut().enumerate() {
             *px = self.trace_with(
                 rays.ray(x0 + i as u32, y),
                 stats,
                 &mut NoObserver,
-                &mut occluders,
+                &mut scratch,
             );
             stats.pixels += 1;
         }
@@ -618,16 +636,28 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
 
     /// Traces one primary ray and returns its radiance (finite, not negative).
     pub fn trace<O: PathObserver<R>>(&self, ray: Ray<R>, stats: &mut Stats, obs: &mut O) -> Rgb<R> {
-        self.trace_with(ray, stats, obs, &mut Occluders::new())
+        self.trace_with(ray, stats, obs, &mut TraceScratch::new())
     }
 
-    /// [`Renderer::trace`] with the shadow cache of the pixels traced before it.
+    /// [`Renderer::trace`] for the samples of a span, which share `scratch` (the shadow cache of the
+    /// samples traced before it).
+    #[inline]
+    pub(crate) fn trace_in_span(
+        &self,
+        ray: Ray<R>,
+        stats: &mut Stats,
+        scratch: &mut TraceScratch<R>,
+    ) -> Rgb<R> {
+        self.trace_with(ray, stats, &mut NoObserver, scratch)
+    }
+
+    /// [`Renderer::trace`] with the scratch of the samples traced before it.
     fn trace_with<O: PathObserver<R>>(
         &self,
         ray: Ray<R>,
         stats: &mut Stats,
         obs: &mut O,
-        occluders: &mut Occluders,
+        scratch: &mut TraceScratch<R>,
     ) -> Rgb<R> {
         let mut stack: RayStack<R, RAYS, MEDIA> = HVec::new();
         // Capacity is at least 1, so the primary ray always fits.
@@ -652,7 +682,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                 RayKind::Reflection => stats.reflection_rays += 1,
                 RayKind::Refraction => stats.refraction_rays += 1,
             }
-            radiance += self.trace_segment(p, &mut stack, stats, obs, occluders);
+            radiance += self.trace_segment(p, &mut stack, stats, obs, scratch);
         }
         if radiance.r.is_saturated() || radiance.g.is_saturated() || radiance.b.is_saturated() {
             stats.saturations += 1;
@@ -673,7 +703,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         stack: &mut RayStack<R, RAYS, MEDIA>,
         stats: &mut Stats,
         obs: &mut O,
-        occluders: &mut Occluders,
+        scratch: &mut TraceScratch<R>,
     ) -> Rgb<R> {
         let scene = self.scene;
         let materials = scene.materials;
@@ -681,8 +711,9 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         let mut media = p.media;
         let mut beta = p.beta;
         let mut crossings = 0u32;
-        // The material of a textured hit, shaded in place (no copy moves through the stack).
-        let mut shaded = Material::default();
+        // The material of a textured hit is shaded in place, into `shaded` (no copy moves through the
+        // stack).
+        let TraceScratch { occluders, shaded } = scratch;
         loop {
             let hit = self.intersect(&ray, R::INFINITY);
             // Without refraction no path enters a medium.
@@ -717,9 +748,9 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             if beta.is_black() {
                 return Rgb::BLACK;
             }
-            let (mat_index, is_shaded) = self.surface(obj, &h, &mut shaded);
+            let (mat_index, is_shaded) = self.surface(obj, &h, shaded);
             let mat = if is_shaded {
-                &shaded
+                &*shaded
             } else {
                 &materials[mat_index as usize]
             };

@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use snell_core::{Features, Real, Renderer, Stats};
+use snell_core::{Antialias, Features, Real, Renderer, Sampler, SpanState, Stats};
 use snell_host::{render_image, with_scene, AccelStorage, RenderOptions};
 
 /// Calls `f` with the renderer the CLI would make for `scene` (a path relative to this crate).
@@ -187,13 +187,16 @@ fn the_specialised_trace_renders_the_same_images() {
 }
 
 /// The image of `scene` at `w x h` traced span by span on this thread, spans of `span` pixels (the
-/// shadow cache starts empty in each), and the counters.
+/// shadow cache starts empty in each), and the counters: one ray per pixel through
+/// `Renderer::render_span`, or with `antialias` through a [`Sampler`] (whose samples of a span share its
+/// shadow cache).
 fn render_spans<R: Real>(
     scene: &str,
     w: u32,
     h: u32,
     span: usize,
     cache: bool,
+    antialias: Option<Antialias<R>>,
 ) -> (Vec<[f32; 3]>, Stats) {
     with_renderer::<R, _>(scene, |mut r| {
         assert!(
@@ -202,6 +205,9 @@ fn render_spans<R: Real>(
         );
         r.set_shadow_cache(cache);
         let rays = r.camera_rays(w, h).unwrap();
+        let sampler = antialias.map(|a| Sampler::new(&r, w, h, a).unwrap());
+        let mut scratch = vec![snell_core::Rgb::<R>::BLACK; sampler.map_or(0, |s| s.scratch_len())];
+        let mut state = SpanState::new();
         let mut stats = Stats::default();
         let mut out = Vec::new();
         let mut buf = vec![snell_core::Rgb::<R>::BLACK; span];
@@ -209,8 +215,14 @@ fn render_spans<R: Real>(
             let mut x0 = 0;
             while x0 < w {
                 let n = span.min((w - x0) as usize);
-                r.render_span(&rays, x0, y, &mut buf[..n], &mut stats);
-                out.extend(buf[..n].iter().map(|c| c.to_f32()));
+                let px = &mut buf[..n];
+                match &sampler {
+                    None => r.render_span(&rays, x0, y, px, &mut stats),
+                    Some(s) => s
+                        .render_span(x0, y, px, &mut scratch, &mut state, &mut stats)
+                        .unwrap(),
+                }
+                out.extend(px.iter().map(|c| c.to_f32()));
                 x0 += n as u32;
             }
         }
@@ -220,9 +232,9 @@ fn render_spans<R: Real>(
 
 fn shadow_cache_changes_nothing<R: Real>(scene: &str) {
     let (w, h) = (48, 36);
-    let (off, s_off) = render_spans::<R>(scene, w, h, w as usize, false);
+    let (off, s_off) = render_spans::<R>(scene, w, h, w as usize, false, None);
     for span in [1, 7, w as usize] {
-        let (on, s_on) = render_spans::<R>(scene, w, h, span, true);
+        let (on, s_on) = render_spans::<R>(scene, w, h, span, true, None);
         assert!(
             on == off,
             "{scene} ({}): the shadow cache changed the image (spans of {span})",
@@ -246,5 +258,43 @@ fn the_shadow_cache_changes_nothing() {
         shadow_cache_changes_nothing::<f64>(scene);
         shadow_cache_changes_nothing::<f32>(scene);
         shadow_cache_changes_nothing::<snell_core::Fixed>(scene);
+    }
+}
+
+/// The same with antialiasing (`--spp`: stratified and adaptive sampling), whose samples share the shadow
+/// cache of their span: images and counters with the cache on, spans of any length, equal those with it
+/// off.
+#[test]
+fn the_shadow_cache_changes_nothing_when_antialiasing() {
+    fn check<R: Real>(scene: &str) {
+        let (w, h) = (24, 18);
+        for antialias in [
+            Antialias::Stratified { side: 2 },
+            Antialias::Adaptive {
+                depth: 2,
+                contrast: R::from_f64(1.0 / 255.0),
+            },
+        ] {
+            let (off, s_off) = render_spans::<R>(scene, w, h, w as usize, false, Some(antialias));
+            for span in [1, 7, w as usize] {
+                let (on, s_on) = render_spans::<R>(scene, w, h, span, true, Some(antialias));
+                assert!(
+                    on == off,
+                    "{scene} ({}, {antialias:?}): the shadow cache changed the image (spans of {span})",
+                    R::NAME
+                );
+                assert_eq!(
+                    s_on,
+                    s_off,
+                    "{scene} ({}, {antialias:?}), spans of {span}",
+                    R::NAME
+                );
+            }
+        }
+    }
+    for scene in ["data/nff/balls2.nff", "data/nff/jacks1.nff"] {
+        check::<f64>(scene);
+        check::<f32>(scene);
+        check::<snell_core::Fixed>(scene);
     }
 }
