@@ -294,14 +294,15 @@ macro_rules! float_real {
             }
             #[inline(always)]
             fn floor_i64(self) -> i64 {
-                let f = math::$floor(self);
-                // Within +-2^31 the integer fits an i32 (a single conversion instruction on an FPU);
-                // outside, and for NaN, the saturating conversion to i64. Both are exact: `f` is an
-                // integer, and widening to f64 first (the default) changes no value.
-                if <$t>::abs(f) < 2_147_483_648.0 {
-                    f as i32 as i64
+                // Within +-2^31 by truncation to an i32 (a single conversion instruction on an FPU), one
+                // less for a negative non-integer: the truncated value is a float of this type, so the
+                // comparison is exact. Outside, and for NaN, `floor` and the saturating conversion to
+                // i64. Both give `floor().to_f64() as i64` (the default), without a call to `floor`.
+                if <$t>::abs(self) < 2_147_483_648.0 {
+                    let t = self as i32;
+                    t as i64 - i64::from((t as $t) > self)
                 } else {
-                    f as i64
+                    math::$floor(self) as i64
                 }
             }
             #[inline(always)]
@@ -412,6 +413,19 @@ mod tests {
             1e-45,
             -1e-45,
         ];
+        #[cfg(feature = "f64")]
+        for x in [
+            -2147483647.5f64,
+            -2147483648.5,
+            -2147483647.0,
+            2147483647.5,
+            -0.25,
+            -1e-300,
+        ] {
+            check(x);
+            check(x.next_up());
+            check(x.next_down());
+        }
         for x in edges {
             check(x);
             check(x as f64);

@@ -1203,9 +1203,12 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
 /// is faster than `powf` and, in fixed point, more accurate; others through `powf`.
 #[inline]
 fn phong_power<R: Real>(s: R, e: R) -> R {
-    let ef = e.to_f64();
-    if (0.0..=65535.0).contains(&ef) && ef == e.floor().to_f64() {
-        powi(s, ef as u32)
+    // A whole `e` in `0..=65535` exactly when its floor is in that range and converts back to `e`
+    // (exactly, for every type: fixed point's floor is at most 32767); no `f64` on the way, which the
+    // Cortex-M4F's single-precision FPU does in software.
+    let n = e.floor_i64();
+    if (0..=65535).contains(&n) && R::from_u32(n as u32) == e {
+        powi(s, n as u32)
     } else {
         s.powf(e)
     }
@@ -1413,4 +1416,50 @@ fn analyse<R: Real>(scene: &Scene<'_, R>) -> (Features, R) {
         }
     }
     (f, bound)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `phong_power` takes repeated squaring for exactly the exponents the `f64` route it replaced did
+    /// (`to_f64` in `0..=65535` and equal to its floor), with the same power, in every type.
+    #[test]
+    fn phong_power_takes_the_whole_exponents_the_f64_route_took() {
+        fn check<R: Real + core::fmt::Debug>(s: R, e: R) {
+            let ef = e.to_f64();
+            let old = if (0.0..=65535.0).contains(&ef) && ef == e.floor().to_f64() {
+                powi(s, ef as u32)
+            } else {
+                s.powf(e)
+            };
+            let new = phong_power(s, e);
+            assert!(
+                new == old || (new.to_f64().is_nan() && old.to_f64().is_nan()),
+                "{s:?}^{e:?}: {new:?}, was {old:?}"
+            );
+        }
+        fn all<R: Real + core::fmt::Debug>() {
+            for e in [
+                0.0, 0.5, 1.0, 2.0, 3.0, 7.5, 50.0, 1425.0, 32767.0, 65534.0, 65535.0, 65535.5,
+                65536.0, 70000.0, 1e9, 1e30,
+            ] {
+                if !R::representable(e) {
+                    continue;
+                }
+                let e = R::from_f64(e);
+                for s in [0.25, 0.5, 0.999, 1.0] {
+                    for e in [e, e.next_up(), e.next_down()] {
+                        check(R::from_f64(s), e);
+                    }
+                }
+            }
+        }
+        all::<f32>();
+        #[cfg(feature = "f64")]
+        all::<f64>();
+        #[cfg(feature = "fixed")]
+        all::<crate::Fixed>();
+        check(0.5f32, f32::NAN);
+    }
 }
