@@ -9,7 +9,7 @@ use embedded_graphics_core::pixelcolor::Gray8;
 use embedded_graphics_core::pixelcolor::PixelColor;
 #[cfg(feature = "rgb565")]
 use embedded_graphics_core::pixelcolor::Rgb565;
-#[cfg(any(feature = "rgb565", feature = "rgb888"))]
+#[cfg(any(feature = "rgb888", all(test, feature = "rgb565")))]
 use embedded_graphics_core::pixelcolor::Rgb888;
 use snell_core::{Real, Rgb};
 
@@ -109,6 +109,32 @@ pub fn srgb8(linear: u16) -> u8 {
     SRGB8_THRESHOLDS.partition_point(|&t| t <= linear) as u8
 }
 
+/// `T[k - 1]` is the smallest 16-bit linear value whose 8-bit sRGB code, rounded to a channel of `max`
+/// levels as embedded-graphics converts `Rgb888` to `Rgb565` (`(code * max + 127) / 255`), is at least
+/// `k`: the conversion is monotonic, so one threshold table of the channel's depth gives the same value
+/// as the sRGB table and the rounding, in a shorter search (tested for every input).
+#[cfg(feature = "rgb565")]
+const fn depth_thresholds<const N: usize>() -> [u16; N] {
+    let max = N as u32;
+    let mut t = [0u16; N];
+    let mut code = 0u32;
+    let mut k = 1;
+    while k <= N {
+        while (code * max + 127) / 255 < k as u32 {
+            code += 1;
+        }
+        // code >= 1: code 0 rounds to 0.
+        t[k - 1] = SRGB8_THRESHOLDS[code as usize - 1];
+        k += 1;
+    }
+    t
+}
+
+#[cfg(feature = "rgb565")]
+const RGB565_THRESHOLDS_5: [u16; 31] = depth_thresholds();
+#[cfg(feature = "rgb565")]
+const RGB565_THRESHOLDS_6: [u16; 63] = depth_thresholds();
+
 /// The 8x8 Bayer matrix (recursive index matrix), values `0..64`.
 #[cfg(feature = "mono")]
 const BAYER8: [[u8; 8]; 8] = [
@@ -163,7 +189,13 @@ impl DisplayColor for Rgb565 {
     type Encoded = Rgb565;
     #[inline]
     fn encode(c: LinearRgb16) -> Rgb565 {
-        Rgb888::new(srgb8(c.r), srgb8(c.g), srgb8(c.b)).into()
+        // `Rgb888::new(srgb8(c.r), srgb8(c.g), srgb8(c.b)).into()`, by tables of the channels' depths.
+        let channel = |t: &[u16], v: u16| t.partition_point(|&t| t <= v) as u8;
+        Rgb565::new(
+            channel(&RGB565_THRESHOLDS_5, c.r),
+            channel(&RGB565_THRESHOLDS_6, c.g),
+            channel(&RGB565_THRESHOLDS_5, c.b),
+        )
     }
     #[inline]
     fn at(encoded: Rgb565, _x: i32, _y: i32) -> Rgb565 {
@@ -275,6 +307,23 @@ mod tests {
             BinaryColor::at(30000, -8, -16),
             BinaryColor::at(30000, 0, 0)
         );
+    }
+
+    /// The depth tables give, for every linear value, the channels of the sRGB code converted by
+    /// embedded-graphics (channels are independent, so this covers every colour).
+    #[cfg(feature = "rgb565")]
+    #[test]
+    fn rgb565_tables_equal_the_srgb_code_converted() {
+        use embedded_graphics_core::pixelcolor::RgbColor;
+        for l in 0..=u16::MAX {
+            let want: Rgb565 = Rgb888::new(srgb8(l), srgb8(l), srgb8(l)).into();
+            let got = Rgb565::encode(LinearRgb16 { r: l, g: l, b: l });
+            assert_eq!(
+                (got.r(), got.g(), got.b()),
+                (want.r(), want.g(), want.b()),
+                "linear {l}"
+            );
+        }
     }
 
     #[cfg(feature = "rgb565")]
