@@ -153,6 +153,24 @@ impl Occluders {
     }
 }
 
+/// What the trace keeps from one sample to the next of a span: the shadow cache ([`Occluders`]) and the
+/// buffer a textured hit's material is shaded into (each hit replaces what it held, so it carries
+/// nothing from one hit to the next; kept here only so that it is not set up again per ray segment).
+pub(crate) struct TraceScratch<R> {
+    occluders: Occluders,
+    shaded: Material<R>,
+}
+
+impl<R: Real> TraceScratch<R> {
+    #[inline(always)]
+    pub(crate) fn new() -> Self {
+        Self {
+            occluders: Occluders::new(),
+            shaded: Material::default(),
+        }
+    }
+}
+
 /// A ray waiting to be traced.
 #[derive(Clone, Copy, Debug)]
 pub struct PendingRay<R, const M: usize> {
@@ -512,13 +530,13 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         out: &mut [Rgb<R>],
         stats: &mut Stats,
     ) {
-        let mut occluders = Occluders::new();
+        let mut scratch = TraceScratch::new();
         for (i, px) in out.iter_mut().enumerate() {
             *px = self.trace_with(
                 rays.ray(x0 + i as u32, y),
                 stats,
                 &mut NoObserver,
-                &mut occluders,
+                &mut scratch,
             );
             stats.pixels += 1;
         }
@@ -618,16 +636,28 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
 
     /// Traces one primary ray and returns its radiance (finite, not negative).
     pub fn trace<O: PathObserver<R>>(&self, ray: Ray<R>, stats: &mut Stats, obs: &mut O) -> Rgb<R> {
-        self.trace_with(ray, stats, obs, &mut Occluders::new())
+        self.trace_with(ray, stats, obs, &mut TraceScratch::new())
     }
 
-    /// [`Renderer::trace`] with the shadow cache of the pixels traced before it.
+    /// [`Renderer::trace`] for the samples of a span, which share `scratch` (the shadow cache of the
+    /// samples traced before it).
+    #[inline]
+    pub(crate) fn trace_in_span(
+        &self,
+        ray: Ray<R>,
+        stats: &mut Stats,
+        scratch: &mut TraceScratch<R>,
+    ) -> Rgb<R> {
+        self.trace_with(ray, stats, &mut NoObserver, scratch)
+    }
+
+    /// [`Renderer::trace`] with the scratch of the samples traced before it.
     fn trace_with<O: PathObserver<R>>(
         &self,
         ray: Ray<R>,
         stats: &mut Stats,
         obs: &mut O,
-        occluders: &mut Occluders,
+        scratch: &mut TraceScratch<R>,
     ) -> Rgb<R> {
         let mut stack: RayStack<R, RAYS, MEDIA> = HVec::new();
         // Capacity is at least 1, so the primary ray always fits.
@@ -652,7 +682,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                 RayKind::Reflection => stats.reflection_rays += 1,
                 RayKind::Refraction => stats.refraction_rays += 1,
             }
-            radiance += self.trace_segment(p, &mut stack, stats, obs, occluders);
+            radiance += self.trace_segment(p, &mut stack, stats, obs, scratch);
         }
         if radiance.r.is_saturated() || radiance.g.is_saturated() || radiance.b.is_saturated() {
             stats.saturations += 1;
@@ -673,7 +703,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         stack: &mut RayStack<R, RAYS, MEDIA>,
         stats: &mut Stats,
         obs: &mut O,
-        occluders: &mut Occluders,
+        scratch: &mut TraceScratch<R>,
     ) -> Rgb<R> {
         let scene = self.scene;
         let materials = scene.materials;
@@ -681,8 +711,9 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         let mut media = p.media;
         let mut beta = p.beta;
         let mut crossings = 0u32;
-        // The material of a textured hit, shaded in place (no copy moves through the stack).
-        let mut shaded = Material::default();
+        // The material of a textured hit is shaded in place, into `shaded` (no copy moves through the
+        // stack).
+        let TraceScratch { occluders, shaded } = scratch;
         loop {
             let hit = self.intersect(&ray, R::INFINITY);
             // Without refraction no path enters a medium.
@@ -717,9 +748,9 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             if beta.is_black() {
                 return Rgb::BLACK;
             }
-            let (mat_index, is_shaded) = self.surface(obj, &h, &mut shaded);
+            let (mat_index, is_shaded) = self.surface(obj, &h, shaded);
             let mat = if is_shaded {
-                &shaded
+                &*shaded
             } else {
                 &materials[mat_index as usize]
             };
@@ -1172,9 +1203,12 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
 /// is faster than `powf` and, in fixed point, more accurate; others through `powf`.
 #[inline]
 fn phong_power<R: Real>(s: R, e: R) -> R {
-    let ef = e.to_f64();
-    if (0.0..=65535.0).contains(&ef) && ef == e.floor().to_f64() {
-        powi(s, ef as u32)
+    // A whole `e` in `0..=65535` exactly when its floor is in that range and converts back to `e`
+    // (exactly, for every type: fixed point's floor is at most 32767); no `f64` on the way, which the
+    // Cortex-M4F's single-precision FPU does in software.
+    let n = e.floor_i64();
+    if (0..=65535).contains(&n) && R::from_u32(n as u32) == e {
+        powi(s, n as u32)
     } else {
         s.powf(e)
     }
@@ -1382,4 +1416,50 @@ fn analyse<R: Real>(scene: &Scene<'_, R>) -> (Features, R) {
         }
     }
     (f, bound)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `phong_power` takes repeated squaring for exactly the exponents the `f64` route it replaced did
+    /// (`to_f64` in `0..=65535` and equal to its floor), with the same power, in every type.
+    #[test]
+    fn phong_power_takes_the_whole_exponents_the_f64_route_took() {
+        fn check<R: Real + core::fmt::Debug>(s: R, e: R) {
+            let ef = e.to_f64();
+            let old = if (0.0..=65535.0).contains(&ef) && ef == e.floor().to_f64() {
+                powi(s, ef as u32)
+            } else {
+                s.powf(e)
+            };
+            let new = phong_power(s, e);
+            assert!(
+                new == old || (new.to_f64().is_nan() && old.to_f64().is_nan()),
+                "{s:?}^{e:?}: {new:?}, was {old:?}"
+            );
+        }
+        fn all<R: Real + core::fmt::Debug>() {
+            for e in [
+                0.0, 0.5, 1.0, 2.0, 3.0, 7.5, 50.0, 1425.0, 32767.0, 65534.0, 65535.0, 65535.5,
+                65536.0, 70000.0, 1e9, 1e30,
+            ] {
+                if !R::representable(e) {
+                    continue;
+                }
+                let e = R::from_f64(e);
+                for s in [0.25, 0.5, 0.999, 1.0] {
+                    for e in [e, e.next_up(), e.next_down()] {
+                        check(R::from_f64(s), e);
+                    }
+                }
+            }
+        }
+        all::<f32>();
+        #[cfg(feature = "f64")]
+        all::<f64>();
+        #[cfg(feature = "fixed")]
+        all::<crate::Fixed>();
+        check(0.5f32, f32::NAN);
+    }
 }
