@@ -468,15 +468,33 @@ impl Real for Fixed {
         self.0.to_num::<f32>()
     }
     #[inline]
+    fn to_unorm16(self) -> u16 {
+        // For bits b in (0, 2^16), v = b 2^-16 is exact in f32 and so is b - b 2^-16, but f32 rounds it
+        // to 2^-8 (it lies in [2^15, 2^16)) from b = 2^15 up: the + 0.5 then truncates to b while
+        // b 2^-16 rounds to at most 1/2 (ties to even at b = 2^15 + 2^7), to b - 1 above. So the f32
+        // route gives b up to 32896 and b - 1 beyond (`tests::unorm16_equals_the_f32_route`, every b).
+        let b = self.to_bits();
+        if b <= 0 {
+            0
+        } else if b >= ONE_BITS {
+            u16::MAX
+        } else {
+            (b - (b > 32896) as i32) as u16
+        }
+    }
+    #[inline]
     fn from_u32(v: u32) -> Self {
         Self::from_bits(sat((v as i64) << FRAC))
     }
     #[inline]
     fn sqrt(self) -> Self {
-        if self.to_bits() <= 0 {
+        // floor(sqrt(b 2^16)), which is what the `fixed` crate's `sqrt` gives (its digit-by-digit root,
+        // truncated; `tests::sqrt_equals_the_crate_sqrt`), from the faster `isqrt`.
+        let b = self.to_bits();
+        if b <= 0 {
             return Self::ZERO;
         }
-        Fixed(self.0.checked_sqrt().unwrap_or(I16F16::ZERO))
+        Self::from_bits(isqrt((b as u64) << FRAC) as i32)
     }
     #[inline(always)]
     fn abs(self) -> Self {
@@ -621,80 +639,83 @@ impl Real for Fixed {
     }
 }
 
-/// Integer square root, rounded down: the digit-by-digit method, two bits of `n` per step, no division.
-/// After `k` steps the partial root is below `2^k` and the remainder at most twice it, so the first 30
-/// of the 32 steps fit 32-bit words (a 64-bit one on ARMv6-M is two registers and carries) and only the
-/// last two need 64 bits, and only from `n >= 2^60` on; leading zero digits are skipped. The
-/// same result as the 64-bit loop it replaces (`tests::isqrt_equals_the_64_bit_loop`).
+/// The seeds of [`isqrt`], indexed by the top 8 bits of a normalised operand `T` in `[2^30, 2^32)` less
+/// 64: `s0 = round(sqrt(T))` at the middle of each of the 192 intervals (`[2^15, 2^16)`, at most 2^-8
+/// off the root of any `T` in it), and `y0 = round(2^31 / s0)` (in `(2^15, 2^16)`). 768 bytes of flash.
+const ISQRT_SEEDS: [(u16, u16); 192] = {
+    let mut t = [(0u16, 0u16); 192];
+    let mut i = 0;
+    while i < 192 {
+        // round(sqrt(x)) = (floor(sqrt(4 x)) + 1) / 2, with x = (i + 64.5) 2^24.
+        let s = (((2 * i as u64 + 129) << 25).isqrt() + 1) / 2;
+        t[i] = (s as u16, (((1u64 << 32) / s + 1) / 2) as u16);
+        i += 1;
+    }
+    t
+};
+
+/// Integer square root, rounded down, by a table and two Newton steps in 32-bit words, then an exact
+/// correction: `n` is shifted left by an even `2k` to `N = T 2^32 + L` with `T` in `[2^30, 2^32)`, and
+/// `floor(sqrt(n)) = floor(sqrt(N)) >> k`. From the seed `s0` of `sqrt(T)` (at most 2^-8 off) one Newton
+/// step `s1 = s0 2^16 + (T - s0^2) 2^15 / s0` (with `y0 ~ 2^31 / s0` from the table) comes within about
+/// 2^15 of `sqrt(N)`; the reciprocal is refined to `Y1 ~ 2^55 / s1` and a second step
+/// `s2 = s1 + (N - s1^2) / (2 s1)` comes within a few units; then the remainder `N - s2^2`, formed
+/// exactly, moves `s2` by ones to the root (`s^2 <= N < (s + 1)^2`). The steps only bring the estimate
+/// close, the correction makes the result exact whatever they do, so it is the digit-by-digit method's
+/// (`tests::isqrt_equals_the_64_bit_loop`). On ARMv6-M that method took about 480 instructions a call
+/// (18 a bit of the root); this is about a fifth of it.
+#[inline(never)]
 fn isqrt(n: u64) -> u64 {
-    let (hi, lo) = ((n >> 32) as u32, n as u32);
-    if hi == 0 {
-        let (x, k) = skip_zero_digits(lo);
-        return isqrt_steps(0, 0, x, k).0 as u64;
+    if n == 0 {
+        return 0;
     }
-    let (x, k) = skip_zero_digits(hi);
-    let (root, rem) = isqrt_steps(0, 0, x, k);
-    if hi >> 28 == 0 {
-        // The root is below 2^30: all 32-bit.
-        return isqrt_steps(root, rem, lo, 16).0 as u64;
+    // Normalise: (t, l) = n << 2k with the top two bits of t not both zero.
+    let (mut t, mut l, mut k) = ((n >> 32) as u32, n as u32, 0u32);
+    if t == 0 {
+        (t, l, k) = (l, 0, 16);
     }
-    let (root, rem) = isqrt_steps(root, rem, lo, 14);
-    // The last two steps: the remainder reaches 34 bits.
-    let (mut root, mut rem) = (root as u64, rem as u64);
-    for d in [(lo >> 2) & 3, lo & 3] {
-        rem = (rem << 2) | d as u64;
-        let trial = (root << 2) | 1;
-        root <<= 1;
-        if rem >= trial {
-            rem -= trial;
-            root |= 1;
-        }
+    if t >> 16 == 0 {
+        (t, l, k) = ((t << 16) | (l >> 16), l << 16, k + 8);
     }
-    root
-}
-
-/// `x` shifted left past its leading zero digits (pairs of bits), and how many digits remain (16 for a
-/// top digit that is not zero; 0 for `x = 0`).
-#[inline(always)]
-fn skip_zero_digits(mut x: u32) -> (u32, u32) {
-    if x == 0 {
-        return (0, 0);
+    if t >> 24 == 0 {
+        (t, l, k) = ((t << 8) | (l >> 24), l << 8, k + 4);
     }
-    let mut k = 16;
-    if x >> 16 == 0 {
-        x <<= 16;
-        k -= 8;
+    if t >> 28 == 0 {
+        (t, l, k) = ((t << 4) | (l >> 28), l << 4, k + 2);
     }
-    if x >> 24 == 0 {
-        x <<= 8;
-        k -= 4;
+    if t >> 30 == 0 {
+        (t, l, k) = ((t << 2) | (l >> 30), l << 2, k + 1);
     }
-    if x >> 28 == 0 {
-        x <<= 4;
-        k -= 2;
+    let (s0, y0) = ISQRT_SEEDS[(t >> 24) as usize - 64];
+    let (s0, y0) = (s0 as u32, y0 as i32);
+    // T - s0^2, within 2^25 of zero (s0 is within 2^-8 of sqrt(T)); the step, in 32-bit products.
+    let r0 = t.wrapping_sub(s0 * s0) as i32;
+    // Saturated: near T = 2^32 the step can overshoot 2^32 - 1 (the root is below it).
+    let s1 = (s0 << 16).saturating_add_signed(((r0 >> 10) * y0) >> 6);
+    // Y1 = 2^55 / s1 from y0 = 2^31 / s0 by one Newton step of the reciprocal: p = (s1 / 2^16) y0 is
+    // 2^31 (1 + e) with |e| below about 2^-8, and 2^8 y0 (1 - e) is 2^55 / s1 to about 2^-16.
+    let p = (s1 >> 16) * y0 as u32;
+    let e = p.wrapping_sub(1 << 31) as i32;
+    let y1 = (y0 << 8) - (((e >> 9) * y0) >> 14);
+    // N - s1^2, within about 2^48 of zero; its top bits times Y1 / 2^56 give (N - s1^2) / (2 s1), on
+    // magnitudes (their product, below 2^32, may not fit i32).
+    let nn = ((t as u64) << 32) | l as u64;
+    let r1 = nn.wrapping_sub(mul_u32_wide(s1, s1)) as i64;
+    let c = ((r1.unsigned_abs() >> 33) as u32 * (y1 >> 8) as u32) >> 15;
+    // Less one: the truncations leave s2 mostly one or two above the root (measured), this centres it.
+    let mut s = if r1 < 0 { s1 - c } else { s1.saturating_add(c) } as u64 - 1;
+    // Exact: r = N - s^2 (in i128 terms within 2^34 of zero, so i64 holds it), s moved by ones until
+    // 0 <= r <= 2 s.
+    let mut r = nn.wrapping_sub(mul_u32_wide(s as u32, s as u32)) as i64;
+    while r < 0 {
+        r += 2 * s as i64 - 1;
+        s -= 1;
     }
-    if x >> 30 == 0 {
-        x <<= 2;
-        k -= 1;
+    while r > 2 * s as i64 {
+        s += 1;
+        r -= 2 * s as i64 - 1;
     }
-    (x, k)
-}
-
-/// `k` steps of the digit-by-digit square root in 32-bit words, taking the digits from the top of `x`:
-/// valid while the root stays below `2^30` (the remainder, at most twice the root, shifted by two).
-#[inline(always)]
-fn isqrt_steps(mut root: u32, mut rem: u32, mut x: u32, k: u32) -> (u32, u32) {
-    for _ in 0..k {
-        rem = (rem << 2) | (x >> 30);
-        x <<= 2;
-        root <<= 1;
-        let trial = (root << 1) | 1;
-        if rem >= trial {
-            rem -= trial;
-            root |= 1;
-        }
-    }
-    (root, rem)
+    s >> k
 }
 
 #[cfg(test)]
@@ -1163,6 +1184,74 @@ mod tests {
                 _ => ((a as u64) << 32) ^ (b as u32 as u64),
             };
             check(n, SWEEP_SEED);
+        }
+    }
+
+    /// `isqrt` over ranges where its table and steps are at their edges: every `n` below `2^26`, and around
+    /// every boundary of the seed table's intervals at the top of the range (the top 20 bits of `n`, with
+    /// the low bits all zero and all one), compared with `u64::isqrt`.
+    #[test]
+    fn isqrt_is_exact_over_ranges() {
+        for n in 0..1u64 << 26 {
+            assert_eq!(isqrt(n), n.isqrt(), "isqrt({n})");
+        }
+        for t in 1u64..1 << 20 {
+            for n in [t << 44, (t << 44) - 1, (t << 44) | ((1 << 44) - 1)] {
+                assert_eq!(isqrt(n), n.isqrt(), "isqrt({n})");
+            }
+        }
+        for r in (u32::MAX as u64 - (1 << 16))..=u32::MAX as u64 {
+            for n in [r * r, r * r - 1, (r * r).saturating_add(2 * r)] {
+                assert_eq!(isqrt(n), n.isqrt(), "isqrt({n})");
+            }
+        }
+    }
+
+    /// The `fixed` crate's square root, `Fixed::sqrt` before it took `isqrt`.
+    fn sqrt_crate(x: Fixed) -> Fixed {
+        if x.to_bits() <= 0 {
+            return Fixed::ZERO;
+        }
+        Fixed(x.0.checked_sqrt().unwrap_or(I16F16::ZERO))
+    }
+
+    /// `sqrt` gives the crate's result: every value below `2^22` LSB (64) and every 61st above, the edges;
+    /// `sqrt_equals_the_crate_sqrt_everywhere` (ignored: about a minute) tries every value.
+    #[test]
+    fn sqrt_equals_the_crate_sqrt() {
+        let check = |b: i32| {
+            let x = Fixed::from_bits(b);
+            assert_eq!(x.sqrt(), sqrt_crate(x), "sqrt of {b} LSB");
+        };
+        for b in -16..1 << 22 {
+            check(b);
+        }
+        for b in ((1 << 22)..=i32::MAX).step_by(61) {
+            check(b);
+        }
+        for &b in &EDGES {
+            check(b);
+        }
+    }
+
+    #[test]
+    #[ignore = "every i32: about a minute; run with --ignored after changing isqrt"]
+    fn sqrt_equals_the_crate_sqrt_everywhere() {
+        for b in 1..=i32::MAX {
+            let x = Fixed::from_bits(b);
+            assert_eq!(x.sqrt(), sqrt_crate(x), "sqrt of {b} LSB");
+        }
+    }
+
+    /// `to_unorm16` equals the `f32` route (the trait's default, which the display used for every type) at
+    /// every value from -2 to 2 and at the extremes.
+    #[test]
+    fn unorm16_equals_the_f32_route() {
+        // f32's own quantisation is the default's.
+        let f32_route = |x: Fixed| x.to_f32().to_unorm16();
+        for b in (-(1 << 17)..=1 << 17).chain([i32::MIN, i32::MIN + 1, i32::MAX - 1, i32::MAX]) {
+            let x = Fixed::from_bits(b);
+            assert_eq!(x.to_unorm16(), f32_route(x), "{b} LSB");
         }
     }
 

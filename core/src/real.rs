@@ -109,6 +109,23 @@ pub trait Real:
     fn to_f64(self) -> f64;
     /// Converts to `f32`.
     fn to_f32(self) -> f32;
+    /// A display's 16-bit linear quantisation: `self` clamped to `[0, 1]` (NaN to 0), times 65535, rounded
+    /// to nearest, all in `f32` as the default computes it (`(v * 65535.0 + 0.5) as u16` with
+    /// `v = self.to_f32()`). Fixed point gets the same integers from its bits, without the soft-float
+    /// multiply, add and comparisons a part without an FPU would spend on every channel.
+    // `!(v > 0.0)` on purpose: unlike `v <= 0.0` it is also true for NaN.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    #[inline]
+    fn to_unorm16(self) -> u16 {
+        let v = self.to_f32();
+        if !(v > 0.0) {
+            0
+        } else if v >= 1.0 {
+            u16::MAX
+        } else {
+            (v * 65535.0 + 0.5) as u16
+        }
+    }
     /// Converts a small integer (pixel coordinates, counts) exactly: every integer up to
     /// [`Real::EXACT_INTEGERS`].
     fn from_u32(v: u32) -> Self;

@@ -15,8 +15,9 @@ use snell_core::{Real, Rgb};
 
 /// Linear radiance clamped to `[0, 1]` and quantised to 16 bits per channel (`65535` is 1.0).
 ///
-/// This is where the numeric type ends: [`LinearRgb16::from_rgb`] goes through `f32` (exact for every
-/// supported type in `[0, 1]`), and all that follows is integer arithmetic.
+/// This is where the numeric type ends: [`LinearRgb16::from_rgb`] quantises as `f32` arithmetic does
+/// ([`Real::to_unorm16`]: the value in `f32`, exact for every supported type in `[0, 1]`, or for fixed point
+/// the same integers from its bits), and all that follows is integer arithmetic.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct LinearRgb16 {
     /// Red.
@@ -27,19 +28,11 @@ pub struct LinearRgb16 {
     pub b: u16,
 }
 
-/// One linear channel to 16 bits: clamp to `[0, 1]` (NaN to 0), scale by 65535, round to nearest.
-// `!(v > 0.0)` on purpose: unlike `v <= 0.0` it is also true for NaN.
-#[allow(clippy::neg_cmp_op_on_partial_ord)]
+/// One linear channel to 16 bits: clamp to `[0, 1]` (NaN to 0), scale by 65535, round to nearest, as `f32`
+/// does it ([`Real::to_unorm16`]; fixed point gets the same integers without `f32`).
 #[inline]
 fn linear16<R: Real>(v: R) -> u16 {
-    let v = v.to_f32();
-    if !(v > 0.0) {
-        0
-    } else if v >= 1.0 {
-        u16::MAX
-    } else {
-        (v * 65535.0 + 0.5) as u16
-    }
+    v.to_unorm16()
 }
 
 impl LinearRgb16 {
