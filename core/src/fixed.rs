@@ -87,32 +87,29 @@ fn halves(a: i32) -> (i32, i32) {
     (a >> 16, a & 0xffff)
 }
 
-/// `(a b) >> 16` split as `(q, l)` with `a b = q 2^16 + l` and `l` in `[0, 2^32)`, from four 16x16-bit
-/// products, each of which fits 32 bits (`muls` on ARMv6-M): with `a = ah 2^16 + al`, `b = bh 2^16 + bl`,
-/// `a b = ah bh 2^32 + (ah bl + al bh) 2^16 + al bl`, where `|ah bh| <= 2^30`, `ah bl` and `al bh` lie in
-/// `(-2^31, 2^31)` and `al bl < 2^32`.
-#[inline(always)]
-fn mul_partial(a: i32, b: i32) -> (i64, u32) {
-    let ((ah, al), (bh, bl)) = (halves(a), halves(b));
-    let q = ((ah * bh) as i64) * (1 << 16) + (ah * bl) as i64 + (al * bh) as i64;
-    (q, (al as u32) * (bl as u32))
-}
-
-/// [`mul_wide`] from 16x16-bit products ([`mul_partial`]): `q 2^16 + l`. Not inlined, as
-/// [`mul_round_sat_partial`].
+/// [`mul_wide`] from four 16x16-bit products, each of which fits 32 bits (`muls` on ARMv6-M), summed in
+/// 32-bit words: with `a = ah 2^16 + al`, `b = bh 2^16 + bl` ([`halves`]),
+/// `a b = (ah bh + (ah bl >> 16) + (al bh >> 16)) 2^32 + al bl + ((ah bl mod 2^16) << 16) +
+/// ((al bh mod 2^16) << 16)` (arithmetic shifts), where `|ah bh| <= 2^30`, `ah bl` and `al bh` lie in
+/// `(-2^31, 2^31)` and `al bl < 2^32`, the low words' carries going into the high word (24 instructions;
+/// 28 when the middle terms were summed as an `i64`). Not inlined, as [`mul_round_sat_partial`].
 #[inline(never)]
 #[cfg_attr(
     not(all(target_arch = "arm", not(target_has_atomic = "32"))),
     allow(dead_code)
 )]
 pub(crate) fn mul_wide_partial(a: i32, b: i32) -> i64 {
-    let (q, l) = mul_partial(a, b);
-    q * (1 << 16) + l as i64
+    let ((ah, al), (bh, bl)) = (halves(a), halves(b));
+    let (m1, m2) = (ah * bl, al * bh);
+    let (lo, c1) = ((al as u32) * (bl as u32)).overflowing_add((m1 as u32) << 16);
+    let (lo, c2) = lo.overflowing_add((m2 as u32) << 16);
+    let hi = (ah * bh) + (m1 >> 16) + (m2 >> 16) + c1 as i32 + c2 as i32;
+    ((hi as i64) << 32) | lo as i64
 }
 
-/// [`mul_round`] from 16x16-bit products, saturated: what `*` calls on ARMv6-M. With [`mul_partial`]'s
-/// `a b = q 2^16 + l`, `(q 2^16 + l + 2^15) >> 16 = q + ((l + 2^15) >> 16)` exactly, since `q 2^16` is a
-/// multiple of `2^16`, and `l + 2^15 <= (2^16 - 1)^2 + 2^15 < 2^32` does not overflow; the sum is formed
+/// [`mul_round`] from 16x16-bit products, saturated: what `*` calls on ARMv6-M. With the halves of
+/// [`mul_wide_partial`], `a b = q 2^16 + l` where `q = ah bh 2^16 + ah bl + al bh` and `l = al bl`, and
+/// `(q 2^16 + l + 2^15) >> 16 = q + ((l + 2^15) >> 16)` exactly, since `q 2^16` is a multiple of `2^16`, and `l + 2^15 <= (2^16 - 1)^2 + 2^15 < 2^32` does not overflow; the sum is formed
 /// in 32-bit words. Not inlined: inlined at every product the micro:bit firmware's code grows by about
 /// 15 KB, past its flash, and the call is no slower (fewer registers spilled).
 #[inline(never)]
@@ -715,7 +712,8 @@ fn isqrt(n: u64) -> u64 {
         s += 1;
         r -= 2 * s as i64 - 1;
     }
-    s >> k
+    // s < 2^32: a 32-bit shift (a 64-bit one by a variable amount is a call on ARMv6-M).
+    (s as u32 >> k) as u64
 }
 
 #[cfg(test)]
