@@ -123,6 +123,11 @@ pub(crate) fn mul_round_sat_partial(a: i32, b: i32) -> i32 {
     let ((ah, al), (bh, bl)) = (halves(a), halves(b));
     let t = ah * bl + (((al as u32) * (bl as u32) + (1 << (FRAC - 1))) >> FRAC) as i32;
     let (m, hh) = (al * bh, ah * bh);
+    // Both below 128 in magnitude (in [-2^23, 2^23)): |hh| < 2^14, |t| and |m| below 2^23 + 2^16, so
+    // the sum fits i32 and cannot saturate.
+    if ((a.wrapping_add(1 << 23) as u32) | (b.wrapping_add(1 << 23) as u32)) >> 24 == 0 {
+        return (hh << 16) + t + m;
+    }
     // s = t + m in (-2^32, 2^32): low word and high word (the sign words plus the carry).
     let (s_lo, c) = (t as u32).overflowing_add(m as u32);
     let s_hi = (t >> 31) + (m >> 31) + c as i32;
