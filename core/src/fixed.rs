@@ -648,9 +648,9 @@ const ISQRT_SEEDS: [(u16, u16); 192] = {
     let mut t = [(0u16, 0u16); 192];
     let mut i = 0;
     while i < 192 {
-        // round(sqrt(x)) = (floor(sqrt(4 x)) + 1) / 2, with x = (i + 64.5) 2^24.
-        let s = (((2 * i as u64 + 129) << 25).isqrt() + 1) / 2;
-        t[i] = (s as u16, (((1u64 << 32) / s + 1) / 2) as u16);
+        // round(sqrt(x)) = ceil(floor(sqrt(4 x)) / 2), with x = (i + 64.5) 2^24; likewise 2^31 / s.
+        let s = ((2 * i as u64 + 129) << 25).isqrt().div_ceil(2);
+        t[i] = (s as u16, ((1u64 << 32) / s).div_ceil(2) as u16);
         i += 1;
     }
     t
