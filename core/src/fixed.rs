@@ -144,71 +144,113 @@ pub(crate) fn mul_round_sat_partial(a: i32, b: i32) -> i32 {
     }
 }
 
+/// The position of the top bit of `v > 0` by multiplication (ARMv6-M has no count of leading zeros, and
+/// compiler-builtins' `__clzsi2` is a call of about 20 instructions): `v` smeared to `2^(b+1) - 1`, times
+/// a de Bruijn-like constant, whose top five bits index this table (Sean Anderson's bit-twiddling hacks).
+const TOP_BIT: [u8; 32] = {
+    let mut t = [0u8; 32];
+    let mut b = 0;
+    while b < 32 {
+        let v = (((1u64 << (b + 1)) - 1) as u32).wrapping_mul(0x07c4_acdd);
+        t[(v >> 27) as usize] = b as u8;
+        b += 1;
+    }
+    t
+};
+
+/// The number of leading zeros of `v > 0`: [`TOP_BIT`] on ARMv6-M, `leading_zeros` (an instruction)
+/// elsewhere; equal for every `v > 0` (`tests::leading_zeros_by_table`).
+#[inline(always)]
+fn leading_zeros(v: u32) -> u32 {
+    if_no_long_multiply!(
+        {
+            let mut v = v;
+            v |= v >> 1;
+            v |= v >> 2;
+            v |= v >> 4;
+            v |= v >> 8;
+            v |= v >> 16;
+            31 - TOP_BIT[(v.wrapping_mul(0x07c4_acdd) >> 27) as usize] as u32
+        },
+        v.leading_zeros()
+    )
+}
+
+/// `round(2^47 / D)` at the middle of each of the 256 intervals of `D` in `[2^31, 2^32)` by its top 8
+/// bits after the leading one: at most 2^-9 off `2^47 / D` for any `D` in it, in `(2^15, 2^16)`. The seeds
+/// of [`div_recip`]; 512 bytes of flash.
+const RECIP_SEEDS: [u16; 256] = {
+    let mut t = [0u16; 256];
+    let mut i = 0;
+    while i < 256 {
+        // 2^47 / ((256 + i + 1/2) 2^23) = 2^25 / (513 + 2 i), rounded.
+        t[i] = ((1u64 << 26) / (513 + 2 * i as u64)).div_ceil(2) as u16;
+        i += 1;
+    }
+    t
+};
+
 /// `min(n / d, 2^31)` for `n < 2^48` and `0 < d <= 2^31`, rounded down: the magnitude of a quotient,
-/// where `2^31` and above saturate alike. What `/` calls on ARMv6-M instead of `__aeabi_uldivmod`
-/// (no divide instruction, and compiler-builtins' 64-bit division is built from 32-bit ones): binary long
-/// division in 32-bit words, which fits because the remainder stays below `d`. Only as many steps as the
-/// quotient can have bits, to within four: the first `s` in 3, 7, ..., 31 with `n >> s < d`, found by
-/// comparisons with constant shifts. Remainder and dividend share one 64-bit word (remainder high, the
-/// quotient's bits entering low as the dividend's leave), so that a step's shift is a 64-bit shift by
-/// one, which LLVM emits well for ARMv6-M (10 instructions a step, against 14 with two 32-bit words),
-/// and the steps are unrolled by four (`s` is always `4 j + 3`).
-/// Not inlined, as [`mul_round_sat_partial`].
+/// where `2^31` and above saturate alike. What `/` calls on ARMv6-M instead of `__aeabi_uldivmod` (no
+/// divide instruction, and compiler-builtins' 64-bit division is built from 32-bit ones): schoolbook
+/// division in two digits of 16 bits, each estimated from a 16-bit reciprocal and then made exact from
+/// its remainder. With `d` shifted left by `k` to `D` in `[2^31, 2^32)` and `n` alike to `N` (below
+/// `D 2^31`, so 63 bits), `v ~ 2^47 / D` comes from a 256-entry table and one Newton step (to about
+/// 2^-15); the high digit is estimated as `((N >> 47) v) >> 16`, the low one from the remainder's top
+/// word as `((R >> 32) v) >> 15`, and after each the exact remainder (16x32-bit products in 32-bit
+/// words) moves the digit by ones until it is in `[0, D 2^16)`, then `[0, D)`. The estimates only make
+/// it fast; the corrections make it the division (`tests::division_equals_the_64_bit_division`). About
+/// 100 instructions whatever the quotient, where the binary long division it replaces took 10 a bit of
+/// the quotient (about 160 a call in the business card). Not inlined, as [`mul_round_sat_partial`].
 #[inline(never)]
 #[cfg_attr(
     not(all(target_arch = "arm", not(target_has_atomic = "32"))),
     allow(dead_code)
 )]
-pub(crate) fn div_long(n: u64, d: u32) -> u64 {
-    let below = |s: u32| n >> s < d as u64;
-    if !below(31) {
+pub(crate) fn div_recip(n: u64, d: u32) -> u64 {
+    if n >> 31 >= d as u64 {
         return 1 << 31;
     }
-    let s = if below(15) {
-        if below(7) {
-            if below(3) {
-                3
-            } else {
-                7
-            }
-        } else if below(11) {
-            11
-        } else {
-            15
-        }
-    } else if below(23) {
-        if below(19) {
-            19
-        } else {
-            23
-        }
-    } else if below(27) {
-        27
-    } else {
-        31
-    };
-    // The remainder starts as n >> s (below d), and the low s bits of n follow, from the top of the low
-    // word; the quotient's bits enter it from the bottom as they leave, so after s steps it is the
-    // quotient.
-    let (hi, lo) = ((n >> 32) as u32, n as u32);
-    let rem = (hi << (32 - s)) | (lo >> s);
-    let mut w = ((rem as u64) << 32) | (lo << (32 - s)) as u64;
-    let step = |w: u64| {
-        // rem < d <= 2^31, so 2 rem + 1 fits.
-        let w = w << 1;
-        let rem = (w >> 32) as u32;
-        if rem >= d {
-            (((rem - d) as u64) << 32) | (w as u32 | 1) as u64
-        } else {
-            w
-        }
-    };
-    // s = 4 j + 3: three steps, then j rounds of four (unrolled: a quarter of the loop's overhead).
-    w = step(step(step(w)));
-    for _ in 0..s / 4 {
-        w = step(step(step(step(w))));
+    // Normalise d.
+    let k = leading_zeros(d);
+    let dd = d << k;
+    // N = n << k in words (a 64-bit shift by a variable amount is a call); (lo >> 1) >> (31 - k) is
+    // lo >> (32 - k), 0 for k = 0.
+    let (nh, nl) = ((n >> 32) as u32, n as u32);
+    let nn = (((nh << k) | ((nl >> 1) >> (31 - k))) as u64) << 32 | (nl << k) as u64;
+    // v = 2^47 / D: the seed v0 (2^-9), then v0 (1 - e) where (D / 2^16) v0 = 2^31 (1 + e), rounding D.
+    let v0 = RECIP_SEEDS[((dd >> 23) & 0xff) as usize] as u32;
+    let e = ((dd >> 16) + ((dd >> 15) & 1)) * v0;
+    let v = (v0 as i32 - (((e.wrapping_sub(1 << 31) as i32 >> 9) * v0 as i32) >> 22)) as u32;
+    let (dh, dl) = (dd >> 16, dd & 0xffff);
+    // The high digit (below 2^15, as the quotient is below 2^31), clamped so that its products fit.
+    let qh = ((((nn >> 47) as u32) * v) >> 16).min(0x7fff);
+    // R = N - qh D 2^16: qh D 2^16 = qh dh 2^32 + qh dl 2^16.
+    let dw = (dd as u64) << 16;
+    let mut r = nn.wrapping_sub((((qh * dh) as u64) << 32) + (((qh * dl) as u64) << 16)) as i64;
+    let mut qh = qh as i32;
+    while r < 0 {
+        r += dw as i64;
+        qh -= 1;
     }
-    w as u32 as u64
+    while r >= dw as i64 {
+        r -= dw as i64;
+        qh += 1;
+    }
+    // The low digit, from R < D 2^16 < 2^48.
+    let r = r as u64;
+    let ql = ((((r >> 32) as u32) * v) >> 15).min(0xffff);
+    let mut r = r.wrapping_sub((((ql * dh) as u64) << 16) + (ql * dl) as u64) as i64;
+    let mut ql = ql as i32;
+    while r < 0 {
+        r += dd as i64;
+        ql -= 1;
+    }
+    while r >= dd as i64 {
+        r -= dd as i64;
+        ql += 1;
+    }
+    ((qh << 16) + ql) as u32 as u64
 }
 
 impl Fixed {
@@ -295,7 +337,7 @@ impl Div for Fixed {
             // Half away from zero on magnitudes, in one unsigned 64-bit division (`__aeabi_uldivmod` on
             // Arm: the signed one wraps it in sign fix-ups): |a| 2^16 + |b| / 2 < 2^48, no overflow.
             let (n, d) = (a.unsigned_abs() << FRAC, b.unsigned_abs());
-            let m = if_no_long_multiply!(div_long(n + d / 2, d as u32), (n + d / 2) / d) as i64;
+            let m = if_no_long_multiply!(div_recip(n + d / 2, d as u32), (n + d / 2) / d) as i64;
             let q = if (a < 0) != (b < 0) { -m } else { m };
             Self::from_bits(sat(q))
         }
@@ -676,6 +718,8 @@ fn isqrt(n: u64) -> u64 {
     if t == 0 {
         (t, l, k) = (l, 0, 16);
     }
+    // Comparisons with constant shifts (measured: 39 instructions a pixel fewer than through
+    // `leading_zeros` and a shift by a variable amount).
     if t >> 16 == 0 {
         (t, l, k) = ((t << 16) | (l >> 16), l << 16, k + 8);
     }
@@ -922,14 +966,14 @@ mod tests {
         root
     }
 
-    /// `div_long` is the 64-bit division it replaces on ARMv6-M, saturated at `2^31`: edge dividends and
+    /// `div_recip` is the 64-bit division it replaces on ARMv6-M, saturated at `2^31`: edge dividends and
     /// divisors, every quotient of the sweep's operand pairs as `/` forms them, and seeded raw `n` and `d`
     /// (a failure prints the seed).
     #[test]
-    fn long_division_equals_the_64_bit_division() {
+    fn division_equals_the_64_bit_division() {
         let check = |n: u64, d: u32, seed: u64| {
             assert_eq!(
-                div_long(n, d),
+                div_recip(n, d),
                 (n / d as u64).min(1 << 31),
                 "{n} / {d} (seed {seed:#x})"
             );
@@ -1187,6 +1231,36 @@ mod tests {
                 _ => ((a as u64) << 32) ^ (b as u32 as u64),
             };
             check(n, SWEEP_SEED);
+        }
+    }
+
+    /// The table's leading zeros are the instruction's: every power of two and its neighbours, a sweep.
+    #[test]
+    fn leading_zeros_by_table() {
+        let lz = |v: u32| {
+            let mut w = v;
+            w |= w >> 1;
+            w |= w >> 2;
+            w |= w >> 4;
+            w |= w >> 8;
+            w |= w >> 16;
+            31 - TOP_BIT[(w.wrapping_mul(0x07c4_acdd) >> 27) as usize] as u32
+        };
+        for b in 0..32 {
+            for v in [
+                1u32 << b,
+                (1u32 << b) | 1,
+                (1u32 << b).wrapping_sub(1).max(1),
+                u32::MAX >> b,
+            ] {
+                assert_eq!(lz(v), v.leading_zeros(), "{v:#x}");
+                assert_eq!(leading_zeros(v), v.leading_zeros());
+            }
+        }
+        let mut ops = Operands(SWEEP_SEED);
+        for _ in 0..SWEEP_N / 4 {
+            let v = (ops.next() as u32).max(1);
+            assert_eq!(lz(v), v.leading_zeros(), "{v:#x} (seed {SWEEP_SEED:#x})");
         }
     }
 
