@@ -158,22 +158,26 @@ const TOP_BIT: [u8; 32] = {
     t
 };
 
-/// The number of leading zeros of `v > 0`: [`TOP_BIT`] on ARMv6-M, `leading_zeros` (an instruction)
-/// elsewhere; equal for every `v > 0` (`tests::leading_zeros_by_table`).
+/// The number of leading zeros of `v > 0` by [`TOP_BIT`].
+#[inline(always)]
+#[cfg_attr(
+    not(all(target_arch = "arm", not(target_has_atomic = "32"))),
+    allow(dead_code)
+)]
+fn leading_zeros_by_table(mut v: u32) -> u32 {
+    v |= v >> 1;
+    v |= v >> 2;
+    v |= v >> 4;
+    v |= v >> 8;
+    v |= v >> 16;
+    31 - TOP_BIT[(v.wrapping_mul(0x07c4_acdd) >> 27) as usize] as u32
+}
+
+/// The number of leading zeros of `v > 0`: [`leading_zeros_by_table`] on ARMv6-M, `leading_zeros` (an
+/// instruction) elsewhere; equal for every `v > 0` (`tests::leading_zeros_by_table_are_the_instructions`).
 #[inline(always)]
 fn leading_zeros(v: u32) -> u32 {
-    if_no_long_multiply!(
-        {
-            let mut v = v;
-            v |= v >> 1;
-            v |= v >> 2;
-            v |= v >> 4;
-            v |= v >> 8;
-            v |= v >> 16;
-            31 - TOP_BIT[(v.wrapping_mul(0x07c4_acdd) >> 27) as usize] as u32
-        },
-        v.leading_zeros()
-    )
+    if_no_long_multiply!(leading_zeros_by_table(v), v.leading_zeros())
 }
 
 /// `round(2^47 / D)` at the middle of each of the 256 intervals of `D` in `[2^31, 2^32)` by its top 8
@@ -189,6 +193,21 @@ const RECIP_SEEDS: [u16; 256] = {
     }
     t
 };
+
+/// A quotient digit `q` whose remainder is `r` (`w` the divisor's weight at that digit), moved by ones
+/// until `0 <= r < w`: the exact digit and its remainder.
+#[inline(always)]
+fn exact_digit(mut q: i32, mut r: i64, w: i64) -> (i32, i64) {
+    while r < 0 {
+        r += w;
+        q -= 1;
+    }
+    while r >= w {
+        r -= w;
+        q += 1;
+    }
+    (q, r)
+}
 
 /// `min(n / d, 2^31)` for `n < 2^48` and `0 < d <= 2^31`, rounded down: the magnitude of a quotient,
 /// where `2^31` and above saturate alike. What `/` calls on ARMv6-M instead of `__aeabi_uldivmod` (no
@@ -227,29 +246,13 @@ pub(crate) fn div_recip(n: u64, d: u32) -> u64 {
     let qh = ((((nn >> 47) as u32) * v) >> 16).min(0x7fff);
     // R = N - qh D 2^16: qh D 2^16 = qh dh 2^32 + qh dl 2^16.
     let dw = (dd as u64) << 16;
-    let mut r = nn.wrapping_sub((((qh * dh) as u64) << 32) + (((qh * dl) as u64) << 16)) as i64;
-    let mut qh = qh as i32;
-    while r < 0 {
-        r += dw as i64;
-        qh -= 1;
-    }
-    while r >= dw as i64 {
-        r -= dw as i64;
-        qh += 1;
-    }
+    let r = nn.wrapping_sub((((qh * dh) as u64) << 32) + (((qh * dl) as u64) << 16)) as i64;
+    let (qh, r) = exact_digit(qh as i32, r, dw as i64);
     // The low digit, from R < D 2^16 < 2^48.
     let r = r as u64;
     let ql = ((((r >> 32) as u32) * v) >> 15).min(0xffff);
-    let mut r = r.wrapping_sub((((ql * dh) as u64) << 16) + (ql * dl) as u64) as i64;
-    let mut ql = ql as i32;
-    while r < 0 {
-        r += dd as i64;
-        ql -= 1;
-    }
-    while r >= dd as i64 {
-        r -= dd as i64;
-        ql += 1;
-    }
+    let r = r.wrapping_sub((((ql * dh) as u64) << 16) + (ql * dl) as u64) as i64;
+    let (ql, _) = exact_digit(ql as i32, r, dd as i64);
     ((qh << 16) + ql) as u32 as u64
 }
 
@@ -1236,16 +1239,8 @@ mod tests {
 
     /// The table's leading zeros are the instruction's: every power of two and its neighbours, a sweep.
     #[test]
-    fn leading_zeros_by_table() {
-        let lz = |v: u32| {
-            let mut w = v;
-            w |= w >> 1;
-            w |= w >> 2;
-            w |= w >> 4;
-            w |= w >> 8;
-            w |= w >> 16;
-            31 - TOP_BIT[(w.wrapping_mul(0x07c4_acdd) >> 27) as usize] as u32
-        };
+    fn leading_zeros_by_table_are_the_instructions() {
+        let lz = leading_zeros_by_table;
         for b in 0..32 {
             for v in [
                 1u32 << b,
