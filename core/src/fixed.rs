@@ -122,12 +122,13 @@ pub(crate) fn mul_round_sat_partial(a: i32, b: i32) -> i32 {
     // t = ah bl + ((al bl + 2^15) >> 16), which fits i32 (at most (2^15 - 1)(2^16 - 1) + 2^16 - 1).
     let ((ah, al), (bh, bl)) = (halves(a), halves(b));
     let t = ah * bl + (((al as u32) * (bl as u32) + (1 << (FRAC - 1))) >> FRAC) as i32;
-    let (m, hh) = (al * bh, ah * bh);
-    // Both below 128 in magnitude (in [-2^23, 2^23)): |hh| < 2^14, |t| and |m| below 2^23 + 2^16, so
-    // the sum fits i32 and cannot saturate.
+    // Both below 128 in magnitude (in [-2^23, 2^23)): ah bh 2^16 + al bh = a bh, below 2^30 in
+    // magnitude, one product where there were two, and with |t| below 2^23 + 2^16 the sum fits i32 and
+    // cannot saturate.
     if ((a.wrapping_add(1 << 23) as u32) | (b.wrapping_add(1 << 23) as u32)) >> 24 == 0 {
-        return (hh << 16) + t + m;
+        return a * bh + t;
     }
+    let (m, hh) = (al * bh, ah * bh);
     // s = t + m in (-2^32, 2^32): low word and high word (the sign words plus the carry).
     let (s_lo, c) = (t as u32).overflowing_add(m as u32);
     let s_hi = (t >> 31) + (m >> 31) + c as i32;
@@ -666,16 +667,15 @@ impl Real for Fixed {
         Self::from_bits(sat(isqrt(s) as i64))
     }
     fn sqrt_discriminant(a: Self, b: Self, c: Self) -> Option<Self> {
-        // b^2 - a c in Q32.32: each product of two Q16.16 values is at most 2^62, their difference fits
-        // i128; its integer square root is the Q16.16 result, rounded down.
+        // b^2 - a c in Q32.32: b^2 is in [0, 2^62] and a c in (-2^62, 2^62], so their difference lies in
+        // (-2^62, 2^63) and fits i64 (the i128 it was formed in before gave the same values); its integer
+        // square root is the Q16.16 result, rounded down.
         let w = |x: Self| x.to_bits();
-        let d = mul_wide(w(b), w(b)) as i128 - mul_wide(w(a), w(c)) as i128;
+        let d = mul_wide(w(b), w(b)) - mul_wide(w(a), w(c));
         if d < 0 {
             return None;
         }
-        Some(Self::from_bits(sat(
-            isqrt(u64::try_from(d).unwrap_or(u64::MAX)) as i64,
-        )))
+        Some(Self::from_bits(sat(isqrt(d as u64) as i64)))
     }
     fn representable(v: f64) -> bool {
         v.is_finite() && v.abs() <= I16F16::MAX.to_num::<f64>()
