@@ -87,32 +87,29 @@ fn halves(a: i32) -> (i32, i32) {
     (a >> 16, a & 0xffff)
 }
 
-/// `(a b) >> 16` split as `(q, l)` with `a b = q 2^16 + l` and `l` in `[0, 2^32)`, from four 16x16-bit
-/// products, each of which fits 32 bits (`muls` on ARMv6-M): with `a = ah 2^16 + al`, `b = bh 2^16 + bl`,
-/// `a b = ah bh 2^32 + (ah bl + al bh) 2^16 + al bl`, where `|ah bh| <= 2^30`, `ah bl` and `al bh` lie in
-/// `(-2^31, 2^31)` and `al bl < 2^32`.
-#[inline(always)]
-fn mul_partial(a: i32, b: i32) -> (i64, u32) {
-    let ((ah, al), (bh, bl)) = (halves(a), halves(b));
-    let q = ((ah * bh) as i64) * (1 << 16) + (ah * bl) as i64 + (al * bh) as i64;
-    (q, (al as u32) * (bl as u32))
-}
-
-/// [`mul_wide`] from 16x16-bit products ([`mul_partial`]): `q 2^16 + l`. Not inlined, as
-/// [`mul_round_sat_partial`].
+/// [`mul_wide`] from four 16x16-bit products, each of which fits 32 bits (`muls` on ARMv6-M), summed in
+/// 32-bit words: with `a = ah 2^16 + al`, `b = bh 2^16 + bl` ([`halves`]),
+/// `a b = (ah bh + (ah bl >> 16) + (al bh >> 16)) 2^32 + al bl + ((ah bl mod 2^16) << 16) +
+/// ((al bh mod 2^16) << 16)` (arithmetic shifts), where `|ah bh| <= 2^30`, `ah bl` and `al bh` lie in
+/// `(-2^31, 2^31)` and `al bl < 2^32`, the low words' carries going into the high word (24 instructions;
+/// 28 when the middle terms were summed as an `i64`). Not inlined, as [`mul_round_sat_partial`].
 #[inline(never)]
 #[cfg_attr(
     not(all(target_arch = "arm", not(target_has_atomic = "32"))),
     allow(dead_code)
 )]
 pub(crate) fn mul_wide_partial(a: i32, b: i32) -> i64 {
-    let (q, l) = mul_partial(a, b);
-    q * (1 << 16) + l as i64
+    let ((ah, al), (bh, bl)) = (halves(a), halves(b));
+    let (m1, m2) = (ah * bl, al * bh);
+    let (lo, c1) = ((al as u32) * (bl as u32)).overflowing_add((m1 as u32) << 16);
+    let (lo, c2) = lo.overflowing_add((m2 as u32) << 16);
+    let hi = (ah * bh) + (m1 >> 16) + (m2 >> 16) + c1 as i32 + c2 as i32;
+    ((hi as i64) << 32) | lo as i64
 }
 
-/// [`mul_round`] from 16x16-bit products, saturated: what `*` calls on ARMv6-M. With [`mul_partial`]'s
-/// `a b = q 2^16 + l`, `(q 2^16 + l + 2^15) >> 16 = q + ((l + 2^15) >> 16)` exactly, since `q 2^16` is a
-/// multiple of `2^16`, and `l + 2^15 <= (2^16 - 1)^2 + 2^15 < 2^32` does not overflow; the sum is formed
+/// [`mul_round`] from 16x16-bit products, saturated: what `*` calls on ARMv6-M. With the halves of
+/// [`mul_wide_partial`], `a b = q 2^16 + l` where `q = ah bh 2^16 + ah bl + al bh` and `l = al bl`, and
+/// `(q 2^16 + l + 2^15) >> 16 = q + ((l + 2^15) >> 16)` exactly, since `q 2^16` is a multiple of `2^16`, and `l + 2^15 <= (2^16 - 1)^2 + 2^15 < 2^32` does not overflow; the sum is formed
 /// in 32-bit words. Not inlined: inlined at every product the micro:bit firmware's code grows by about
 /// 15 KB, past its flash, and the call is no slower (fewer registers spilled).
 #[inline(never)]
@@ -125,6 +122,12 @@ pub(crate) fn mul_round_sat_partial(a: i32, b: i32) -> i32 {
     // t = ah bl + ((al bl + 2^15) >> 16), which fits i32 (at most (2^15 - 1)(2^16 - 1) + 2^16 - 1).
     let ((ah, al), (bh, bl)) = (halves(a), halves(b));
     let t = ah * bl + (((al as u32) * (bl as u32) + (1 << (FRAC - 1))) >> FRAC) as i32;
+    // Both below 128 in magnitude (in [-2^23, 2^23)): ah bh 2^16 + al bh = a bh, below 2^30 in
+    // magnitude, one product where there were two, and with |t| below 2^23 + 2^16 the sum fits i32 and
+    // cannot saturate.
+    if ((a.wrapping_add(1 << 23) as u32) | (b.wrapping_add(1 << 23) as u32)) >> 24 == 0 {
+        return a * bh + t;
+    }
     let (m, hh) = (al * bh, ah * bh);
     // s = t + m in (-2^32, 2^32): low word and high word (the sign words plus the carry).
     let (s_lo, c) = (t as u32).overflowing_add(m as u32);
@@ -142,71 +145,116 @@ pub(crate) fn mul_round_sat_partial(a: i32, b: i32) -> i32 {
     }
 }
 
+/// The position of the top bit of `v > 0` by multiplication (ARMv6-M has no count of leading zeros, and
+/// compiler-builtins' `__clzsi2` is a call of about 20 instructions): `v` smeared to `2^(b+1) - 1`, times
+/// a de Bruijn-like constant, whose top five bits index this table (Sean Anderson's bit-twiddling hacks).
+const TOP_BIT: [u8; 32] = {
+    let mut t = [0u8; 32];
+    let mut b = 0;
+    while b < 32 {
+        let v = (((1u64 << (b + 1)) - 1) as u32).wrapping_mul(0x07c4_acdd);
+        t[(v >> 27) as usize] = b as u8;
+        b += 1;
+    }
+    t
+};
+
+/// The number of leading zeros of `v > 0` by [`TOP_BIT`].
+#[inline(always)]
+#[cfg_attr(
+    not(all(target_arch = "arm", not(target_has_atomic = "32"))),
+    allow(dead_code)
+)]
+fn leading_zeros_by_table(mut v: u32) -> u32 {
+    v |= v >> 1;
+    v |= v >> 2;
+    v |= v >> 4;
+    v |= v >> 8;
+    v |= v >> 16;
+    31 - TOP_BIT[(v.wrapping_mul(0x07c4_acdd) >> 27) as usize] as u32
+}
+
+/// The number of leading zeros of `v > 0`: [`leading_zeros_by_table`] on ARMv6-M, `leading_zeros` (an
+/// instruction) elsewhere; equal for every `v > 0` (`tests::leading_zeros_by_table_are_the_instructions`).
+#[inline(always)]
+fn leading_zeros(v: u32) -> u32 {
+    if_no_long_multiply!(leading_zeros_by_table(v), v.leading_zeros())
+}
+
+/// `round(2^47 / D)` at the middle of each of the 256 intervals of `D` in `[2^31, 2^32)` by its top 8
+/// bits after the leading one: at most 2^-9 off `2^47 / D` for any `D` in it, in `(2^15, 2^16)`. The seeds
+/// of [`div_recip`]; 512 bytes of flash.
+const RECIP_SEEDS: [u16; 256] = {
+    let mut t = [0u16; 256];
+    let mut i = 0;
+    while i < 256 {
+        // 2^47 / ((256 + i + 1/2) 2^23) = 2^25 / (513 + 2 i), rounded.
+        t[i] = ((1u64 << 26) / (513 + 2 * i as u64)).div_ceil(2) as u16;
+        i += 1;
+    }
+    t
+};
+
+/// A quotient digit `q` whose remainder is `r` (`w` the divisor's weight at that digit), moved by ones
+/// until `0 <= r < w`: the exact digit and its remainder.
+#[inline(always)]
+fn exact_digit(mut q: i32, mut r: i64, w: i64) -> (i32, i64) {
+    while r < 0 {
+        r += w;
+        q -= 1;
+    }
+    while r >= w {
+        r -= w;
+        q += 1;
+    }
+    (q, r)
+}
+
 /// `min(n / d, 2^31)` for `n < 2^48` and `0 < d <= 2^31`, rounded down: the magnitude of a quotient,
-/// where `2^31` and above saturate alike. What `/` calls on ARMv6-M instead of `__aeabi_uldivmod`
-/// (no divide instruction, and compiler-builtins' 64-bit division is built from 32-bit ones): binary long
-/// division in 32-bit words, which fits because the remainder stays below `d`. Only as many steps as the
-/// quotient can have bits, to within four: the first `s` in 3, 7, ..., 31 with `n >> s < d`, found by
-/// comparisons with constant shifts. Remainder and dividend share one 64-bit word (remainder high, the
-/// quotient's bits entering low as the dividend's leave), so that a step's shift is a 64-bit shift by
-/// one, which LLVM emits well for ARMv6-M (10 instructions a step, against 14 with two 32-bit words),
-/// and the steps are unrolled by four (`s` is always `4 j + 3`).
-/// Not inlined, as [`mul_round_sat_partial`].
+/// where `2^31` and above saturate alike. What `/` calls on ARMv6-M instead of `__aeabi_uldivmod` (no
+/// divide instruction, and compiler-builtins' 64-bit division is built from 32-bit ones): schoolbook
+/// division in two digits of 16 bits, each estimated from a 16-bit reciprocal and then made exact from
+/// its remainder. With `d` shifted left by `k` to `D` in `[2^31, 2^32)` and `n` alike to `N` (below
+/// `D 2^31`, so 63 bits), `v ~ 2^47 / D` comes from a 256-entry table and one Newton step (to about
+/// 2^-15); the high digit is estimated as `((N >> 47) v) >> 16`, the low one from the remainder's top
+/// word as `((R >> 32) v) >> 15`, and after each the exact remainder (16x32-bit products in 32-bit
+/// words) moves the digit by ones until it is in `[0, D 2^16)`, then `[0, D)`. The estimates only make
+/// it fast; the corrections make it the division (`tests::division_equals_the_64_bit_division`). About
+/// 100 instructions whatever the quotient, where the binary long division it replaces took 10 a bit of
+/// the quotient (about 160 a call in the business card). Not inlined, as [`mul_round_sat_partial`].
 #[inline(never)]
 #[cfg_attr(
     not(all(target_arch = "arm", not(target_has_atomic = "32"))),
     allow(dead_code)
 )]
-pub(crate) fn div_long(n: u64, d: u32) -> u64 {
-    let below = |s: u32| n >> s < d as u64;
-    if !below(31) {
+pub(crate) fn div_recip(n: u64, d: u32) -> u64 {
+    if n >> 31 >= d as u64 {
         return 1 << 31;
     }
-    let s = if below(15) {
-        if below(7) {
-            if below(3) {
-                3
-            } else {
-                7
-            }
-        } else if below(11) {
-            11
-        } else {
-            15
-        }
-    } else if below(23) {
-        if below(19) {
-            19
-        } else {
-            23
-        }
-    } else if below(27) {
-        27
-    } else {
-        31
-    };
-    // The remainder starts as n >> s (below d), and the low s bits of n follow, from the top of the low
-    // word; the quotient's bits enter it from the bottom as they leave, so after s steps it is the
-    // quotient.
-    let (hi, lo) = ((n >> 32) as u32, n as u32);
-    let rem = (hi << (32 - s)) | (lo >> s);
-    let mut w = ((rem as u64) << 32) | (lo << (32 - s)) as u64;
-    let step = |w: u64| {
-        // rem < d <= 2^31, so 2 rem + 1 fits.
-        let w = w << 1;
-        let rem = (w >> 32) as u32;
-        if rem >= d {
-            (((rem - d) as u64) << 32) | (w as u32 | 1) as u64
-        } else {
-            w
-        }
-    };
-    // s = 4 j + 3: three steps, then j rounds of four (unrolled: a quarter of the loop's overhead).
-    w = step(step(step(w)));
-    for _ in 0..s / 4 {
-        w = step(step(step(step(w))));
-    }
-    w as u32 as u64
+    // Normalise d.
+    let k = leading_zeros(d);
+    let dd = d << k;
+    // N = n << k in words (a 64-bit shift by a variable amount is a call); (lo >> 1) >> (31 - k) is
+    // lo >> (32 - k), 0 for k = 0.
+    let (nh, nl) = ((n >> 32) as u32, n as u32);
+    let nn = (((nh << k) | ((nl >> 1) >> (31 - k))) as u64) << 32 | (nl << k) as u64;
+    // v = 2^47 / D: the seed v0 (2^-9), then v0 (1 - e) where (D / 2^16) v0 = 2^31 (1 + e), rounding D.
+    let v0 = RECIP_SEEDS[((dd >> 23) & 0xff) as usize] as u32;
+    let e = ((dd >> 16) + ((dd >> 15) & 1)) * v0;
+    let v = (v0 as i32 - (((e.wrapping_sub(1 << 31) as i32 >> 9) * v0 as i32) >> 22)) as u32;
+    let (dh, dl) = (dd >> 16, dd & 0xffff);
+    // The high digit (below 2^15, as the quotient is below 2^31), clamped so that its products fit.
+    let qh = ((((nn >> 47) as u32) * v) >> 16).min(0x7fff);
+    // R = N - qh D 2^16: qh D 2^16 = qh dh 2^32 + qh dl 2^16.
+    let dw = (dd as u64) << 16;
+    let r = nn.wrapping_sub((((qh * dh) as u64) << 32) + (((qh * dl) as u64) << 16)) as i64;
+    let (qh, r) = exact_digit(qh as i32, r, dw as i64);
+    // The low digit, from R < D 2^16 < 2^48.
+    let r = r as u64;
+    let ql = ((((r >> 32) as u32) * v) >> 15).min(0xffff);
+    let r = r.wrapping_sub((((ql * dh) as u64) << 16) + (ql * dl) as u64) as i64;
+    let (ql, _) = exact_digit(ql as i32, r, dd as i64);
+    ((qh << 16) + ql) as u32 as u64
 }
 
 impl Fixed {
@@ -293,7 +341,7 @@ impl Div for Fixed {
             // Half away from zero on magnitudes, in one unsigned 64-bit division (`__aeabi_uldivmod` on
             // Arm: the signed one wraps it in sign fix-ups): |a| 2^16 + |b| / 2 < 2^48, no overflow.
             let (n, d) = (a.unsigned_abs() << FRAC, b.unsigned_abs());
-            let m = if_no_long_multiply!(div_long(n + d / 2, d as u32), (n + d / 2) / d) as i64;
+            let m = if_no_long_multiply!(div_recip(n + d / 2, d as u32), (n + d / 2) / d) as i64;
             let q = if (a < 0) != (b < 0) { -m } else { m };
             Self::from_bits(sat(q))
         }
@@ -468,15 +516,33 @@ impl Real for Fixed {
         self.0.to_num::<f32>()
     }
     #[inline]
+    fn to_unorm16(self) -> u16 {
+        // For bits b in (0, 2^16), v = b 2^-16 is exact in f32 and so is b - b 2^-16, but f32 rounds it
+        // to 2^-8 (it lies in [2^15, 2^16)) from b = 2^15 up: the + 0.5 then truncates to b while
+        // b 2^-16 rounds to at most 1/2 (ties to even at b = 2^15 + 2^7), to b - 1 above. So the f32
+        // route gives b up to 32896 and b - 1 beyond (`tests::unorm16_equals_the_f32_route`, every b).
+        let b = self.to_bits();
+        if b <= 0 {
+            0
+        } else if b >= ONE_BITS {
+            u16::MAX
+        } else {
+            (b - (b > 32896) as i32) as u16
+        }
+    }
+    #[inline]
     fn from_u32(v: u32) -> Self {
         Self::from_bits(sat((v as i64) << FRAC))
     }
     #[inline]
     fn sqrt(self) -> Self {
-        if self.to_bits() <= 0 {
+        // floor(sqrt(b 2^16)), which is what the `fixed` crate's `sqrt` gives (its digit-by-digit root,
+        // truncated; `tests::sqrt_equals_the_crate_sqrt`), from the faster `isqrt`.
+        let b = self.to_bits();
+        if b <= 0 {
             return Self::ZERO;
         }
-        Fixed(self.0.checked_sqrt().unwrap_or(I16F16::ZERO))
+        Self::from_bits(isqrt((b as u64) << FRAC) as i32)
     }
     #[inline(always)]
     fn abs(self) -> Self {
@@ -601,16 +667,15 @@ impl Real for Fixed {
         Self::from_bits(sat(isqrt(s) as i64))
     }
     fn sqrt_discriminant(a: Self, b: Self, c: Self) -> Option<Self> {
-        // b^2 - a c in Q32.32: each product of two Q16.16 values is at most 2^62, their difference fits
-        // i128; its integer square root is the Q16.16 result, rounded down.
+        // b^2 - a c in Q32.32: b^2 is in [0, 2^62] and a c in (-2^62, 2^62], so their difference lies in
+        // (-2^62, 2^63) and fits i64 (the i128 it was formed in before gave the same values); its integer
+        // square root is the Q16.16 result, rounded down.
         let w = |x: Self| x.to_bits();
-        let d = mul_wide(w(b), w(b)) as i128 - mul_wide(w(a), w(c)) as i128;
+        let d = mul_wide(w(b), w(b)) - mul_wide(w(a), w(c));
         if d < 0 {
             return None;
         }
-        Some(Self::from_bits(sat(
-            isqrt(u64::try_from(d).unwrap_or(u64::MAX)) as i64,
-        )))
+        Some(Self::from_bits(sat(isqrt(d as u64) as i64)))
     }
     fn representable(v: f64) -> bool {
         v.is_finite() && v.abs() <= I16F16::MAX.to_num::<f64>()
@@ -621,80 +686,86 @@ impl Real for Fixed {
     }
 }
 
-/// Integer square root, rounded down: the digit-by-digit method, two bits of `n` per step, no division.
-/// After `k` steps the partial root is below `2^k` and the remainder at most twice it, so the first 30
-/// of the 32 steps fit 32-bit words (a 64-bit one on ARMv6-M is two registers and carries) and only the
-/// last two need 64 bits, and only from `n >= 2^60` on; leading zero digits are skipped. The
-/// same result as the 64-bit loop it replaces (`tests::isqrt_equals_the_64_bit_loop`).
+/// The seeds of [`isqrt`], indexed by the top 8 bits of a normalised operand `T` in `[2^30, 2^32)` less
+/// 64: `s0 = round(sqrt(T))` at the middle of each of the 192 intervals (`[2^15, 2^16)`, at most 2^-8
+/// off the root of any `T` in it), and `y0 = round(2^31 / s0)` (in `(2^15, 2^16)`). 768 bytes of flash.
+const ISQRT_SEEDS: [(u16, u16); 192] = {
+    let mut t = [(0u16, 0u16); 192];
+    let mut i = 0;
+    while i < 192 {
+        // round(sqrt(x)) = ceil(floor(sqrt(4 x)) / 2), with x = (i + 64.5) 2^24; likewise 2^31 / s.
+        let s = ((2 * i as u64 + 129) << 25).isqrt().div_ceil(2);
+        t[i] = (s as u16, ((1u64 << 32) / s).div_ceil(2) as u16);
+        i += 1;
+    }
+    t
+};
+
+/// Integer square root, rounded down, by a table and two Newton steps in 32-bit words, then an exact
+/// correction: `n` is shifted left by an even `2k` to `N = T 2^32 + L` with `T` in `[2^30, 2^32)`, and
+/// `floor(sqrt(n)) = floor(sqrt(N)) >> k`. From the seed `s0` of `sqrt(T)` (at most 2^-8 off) one Newton
+/// step `s1 = s0 2^16 + (T - s0^2) 2^15 / s0` (with `y0 ~ 2^31 / s0` from the table) comes within about
+/// 2^15 of `sqrt(N)`; the reciprocal is refined to `Y1 ~ 2^55 / s1` and a second step
+/// `s2 = s1 + (N - s1^2) / (2 s1)` comes within a few units; then the remainder `N - s2^2`, formed
+/// exactly, moves `s2` by ones to the root (`s^2 <= N < (s + 1)^2`). The steps only bring the estimate
+/// close, the correction makes the result exact whatever they do, so it is the digit-by-digit method's
+/// (`tests::isqrt_equals_the_64_bit_loop`). On ARMv6-M that method took about 480 instructions a call
+/// (18 a bit of the root); this is about a fifth of it.
+#[inline(never)]
 fn isqrt(n: u64) -> u64 {
-    let (hi, lo) = ((n >> 32) as u32, n as u32);
-    if hi == 0 {
-        let (x, k) = skip_zero_digits(lo);
-        return isqrt_steps(0, 0, x, k).0 as u64;
+    if n == 0 {
+        return 0;
     }
-    let (x, k) = skip_zero_digits(hi);
-    let (root, rem) = isqrt_steps(0, 0, x, k);
-    if hi >> 28 == 0 {
-        // The root is below 2^30: all 32-bit.
-        return isqrt_steps(root, rem, lo, 16).0 as u64;
+    // Normalise: (t, l) = n << 2k with the top two bits of t not both zero.
+    let (mut t, mut l, mut k) = ((n >> 32) as u32, n as u32, 0u32);
+    if t == 0 {
+        (t, l, k) = (l, 0, 16);
     }
-    let (root, rem) = isqrt_steps(root, rem, lo, 14);
-    // The last two steps: the remainder reaches 34 bits.
-    let (mut root, mut rem) = (root as u64, rem as u64);
-    for d in [(lo >> 2) & 3, lo & 3] {
-        rem = (rem << 2) | d as u64;
-        let trial = (root << 2) | 1;
-        root <<= 1;
-        if rem >= trial {
-            rem -= trial;
-            root |= 1;
-        }
+    // Comparisons with constant shifts (measured: 39 instructions a pixel fewer than through
+    // `leading_zeros` and a shift by a variable amount).
+    if t >> 16 == 0 {
+        (t, l, k) = ((t << 16) | (l >> 16), l << 16, k + 8);
     }
-    root
-}
-
-/// `x` shifted left past its leading zero digits (pairs of bits), and how many digits remain (16 for a
-/// top digit that is not zero; 0 for `x = 0`).
-#[inline(always)]
-fn skip_zero_digits(mut x: u32) -> (u32, u32) {
-    if x == 0 {
-        return (0, 0);
+    if t >> 24 == 0 {
+        (t, l, k) = ((t << 8) | (l >> 24), l << 8, k + 4);
     }
-    let mut k = 16;
-    if x >> 16 == 0 {
-        x <<= 16;
-        k -= 8;
+    if t >> 28 == 0 {
+        (t, l, k) = ((t << 4) | (l >> 28), l << 4, k + 2);
     }
-    if x >> 24 == 0 {
-        x <<= 8;
-        k -= 4;
+    if t >> 30 == 0 {
+        (t, l, k) = ((t << 2) | (l >> 30), l << 2, k + 1);
     }
-    if x >> 28 == 0 {
-        x <<= 4;
-        k -= 2;
+    let (s0, y0) = ISQRT_SEEDS[(t >> 24) as usize - 64];
+    let (s0, y0) = (s0 as u32, y0 as i32);
+    // T - s0^2, within 2^25 of zero (s0 is within 2^-8 of sqrt(T)); the step, in 32-bit products.
+    let r0 = t.wrapping_sub(s0 * s0) as i32;
+    // Saturated: near T = 2^32 the step can overshoot 2^32 - 1 (the root is below it).
+    let s1 = (s0 << 16).saturating_add_signed(((r0 >> 10) * y0) >> 6);
+    // Y1 = 2^55 / s1 from y0 = 2^31 / s0 by one Newton step of the reciprocal: p = (s1 / 2^16) y0 is
+    // 2^31 (1 + e) with |e| below about 2^-8, and 2^8 y0 (1 - e) is 2^55 / s1 to about 2^-16.
+    let p = (s1 >> 16) * y0 as u32;
+    let e = p.wrapping_sub(1 << 31) as i32;
+    let y1 = (y0 << 8) - (((e >> 9) * y0) >> 14);
+    // N - s1^2, within about 2^48 of zero; its top bits times Y1 / 2^56 give (N - s1^2) / (2 s1), on
+    // magnitudes (their product, below 2^32, may not fit i32).
+    let nn = ((t as u64) << 32) | l as u64;
+    let r1 = nn.wrapping_sub(mul_u32_wide(s1, s1)) as i64;
+    let c = ((r1.unsigned_abs() >> 33) as u32 * (y1 >> 8) as u32) >> 15;
+    // Less one: the truncations leave s2 mostly one or two above the root (measured), this centres it.
+    let mut s = if r1 < 0 { s1 - c } else { s1.saturating_add(c) } as u64 - 1;
+    // Exact: r = N - s^2 (in i128 terms within 2^34 of zero, so i64 holds it), s moved by ones until
+    // 0 <= r <= 2 s.
+    let mut r = nn.wrapping_sub(mul_u32_wide(s as u32, s as u32)) as i64;
+    while r < 0 {
+        r += 2 * s as i64 - 1;
+        s -= 1;
     }
-    if x >> 30 == 0 {
-        x <<= 2;
-        k -= 1;
+    while r > 2 * s as i64 {
+        s += 1;
+        r -= 2 * s as i64 - 1;
     }
-    (x, k)
-}
-
-/// `k` steps of the digit-by-digit square root in 32-bit words, taking the digits from the top of `x`:
-/// valid while the root stays below `2^30` (the remainder, at most twice the root, shifted by two).
-#[inline(always)]
-fn isqrt_steps(mut root: u32, mut rem: u32, mut x: u32, k: u32) -> (u32, u32) {
-    for _ in 0..k {
-        rem = (rem << 2) | (x >> 30);
-        x <<= 2;
-        root <<= 1;
-        let trial = (root << 1) | 1;
-        if rem >= trial {
-            rem -= trial;
-            root |= 1;
-        }
-    }
-    (root, rem)
+    // s < 2^32: a 32-bit shift (a 64-bit one by a variable amount is a call on ARMv6-M).
+    (s as u32 >> k) as u64
 }
 
 #[cfg(test)]
@@ -898,14 +969,14 @@ mod tests {
         root
     }
 
-    /// `div_long` is the 64-bit division it replaces on ARMv6-M, saturated at `2^31`: edge dividends and
+    /// `div_recip` is the 64-bit division it replaces on ARMv6-M, saturated at `2^31`: edge dividends and
     /// divisors, every quotient of the sweep's operand pairs as `/` forms them, and seeded raw `n` and `d`
     /// (a failure prints the seed).
     #[test]
-    fn long_division_equals_the_64_bit_division() {
+    fn division_equals_the_64_bit_division() {
         let check = |n: u64, d: u32, seed: u64| {
             assert_eq!(
-                div_long(n, d),
+                div_recip(n, d),
                 (n / d as u64).min(1 << 31),
                 "{n} / {d} (seed {seed:#x})"
             );
@@ -1163,6 +1234,96 @@ mod tests {
                 _ => ((a as u64) << 32) ^ (b as u32 as u64),
             };
             check(n, SWEEP_SEED);
+        }
+    }
+
+    /// The table's leading zeros are the instruction's: every power of two and its neighbours, a sweep.
+    #[test]
+    fn leading_zeros_by_table_are_the_instructions() {
+        let lz = leading_zeros_by_table;
+        for b in 0..32 {
+            for v in [
+                1u32 << b,
+                (1u32 << b) | 1,
+                (1u32 << b).wrapping_sub(1).max(1),
+                u32::MAX >> b,
+            ] {
+                assert_eq!(lz(v), v.leading_zeros(), "{v:#x}");
+                assert_eq!(leading_zeros(v), v.leading_zeros());
+            }
+        }
+        let mut ops = Operands(SWEEP_SEED);
+        for _ in 0..SWEEP_N / 4 {
+            let v = (ops.next() as u32).max(1);
+            assert_eq!(lz(v), v.leading_zeros(), "{v:#x} (seed {SWEEP_SEED:#x})");
+        }
+    }
+
+    /// `isqrt` over ranges where its table and steps are at their edges: every `n` below `2^26`, and around
+    /// every boundary of the seed table's intervals at the top of the range (the top 20 bits of `n`, with
+    /// the low bits all zero and all one), compared with `u64::isqrt`.
+    #[test]
+    fn isqrt_is_exact_over_ranges() {
+        for n in 0..1u64 << 26 {
+            assert_eq!(isqrt(n), n.isqrt(), "isqrt({n})");
+        }
+        for t in 1u64..1 << 20 {
+            for n in [t << 44, (t << 44) - 1, (t << 44) | ((1 << 44) - 1)] {
+                assert_eq!(isqrt(n), n.isqrt(), "isqrt({n})");
+            }
+        }
+        for r in (u32::MAX as u64 - (1 << 16))..=u32::MAX as u64 {
+            for n in [r * r, r * r - 1, (r * r).saturating_add(2 * r)] {
+                assert_eq!(isqrt(n), n.isqrt(), "isqrt({n})");
+            }
+        }
+    }
+
+    /// The `fixed` crate's square root, `Fixed::sqrt` before it took `isqrt`.
+    fn sqrt_crate(x: Fixed) -> Fixed {
+        if x.to_bits() <= 0 {
+            return Fixed::ZERO;
+        }
+        Fixed(x.0.checked_sqrt().unwrap_or(I16F16::ZERO))
+    }
+
+    /// `sqrt` gives the crate's result: every value below `2^22` LSB (64) and every 61st above, the edges;
+    /// `sqrt_equals_the_crate_sqrt_everywhere` (ignored: about a minute) tries every value.
+    #[test]
+    fn sqrt_equals_the_crate_sqrt() {
+        let check = |b: i32| {
+            let x = Fixed::from_bits(b);
+            assert_eq!(x.sqrt(), sqrt_crate(x), "sqrt of {b} LSB");
+        };
+        for b in -16..1 << 22 {
+            check(b);
+        }
+        for b in ((1 << 22)..=i32::MAX).step_by(61) {
+            check(b);
+        }
+        for &b in &EDGES {
+            check(b);
+        }
+    }
+
+    #[test]
+    #[ignore = "every i32: about a minute; run with --ignored after changing isqrt"]
+    fn sqrt_equals_the_crate_sqrt_everywhere() {
+        for b in 1..=i32::MAX {
+            let x = Fixed::from_bits(b);
+            assert_eq!(x.sqrt(), sqrt_crate(x), "sqrt of {b} LSB");
+        }
+    }
+
+    /// `to_unorm16` equals the `f32` route (the trait's default, which the display used for every type) at
+    /// every value from -2 to 2 and at the extremes.
+    #[test]
+    fn unorm16_equals_the_f32_route() {
+        // f32's own quantisation is the default's.
+        let f32_route = |x: Fixed| x.to_f32().to_unorm16();
+        for b in (-(1 << 17)..=1 << 17).chain([i32::MIN, i32::MIN + 1, i32::MAX - 1, i32::MAX]) {
+            let x = Fixed::from_bits(b);
+            assert_eq!(x.to_unorm16(), f32_route(x), "{b} LSB");
         }
     }
 
