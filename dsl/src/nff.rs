@@ -482,9 +482,22 @@ struct Builder<'b, 's, R> {
     camera: Option<(&'s str, Camera<R>, u32, u32)>,
     background: Option<(&'s str, Rgb<R>)>,
     fill: Option<Fill<'s, R>>,
+    /// The indices of the last [`RECENT_MATERIALS`] materials stored, oldest overwritten first.
+    recent: [u16; RECENT_MATERIALS],
+    /// How many materials have been stored in `recent` (it wraps).
+    recent_count: usize,
     primitives: usize,
     skipped: usize,
 }
+
+/// How many of the last stored materials an `f` is compared with before it is stored as a new one.
+///
+/// SPD generators cycle through a few materials: `lattice` writes four `f` in turn for every lattice
+/// point (a sphere, then a cylinder along each axis), `rings` six ring colours, so comparing with the
+/// previous `f` alone stored one material per `f`, and `lattice -s 25` (68,277 `f`, four distinct) ran
+/// out of `Object::material`'s 65,536 indices. Eight covers every SPD generator's cycle and keeps the
+/// cost of an `f` constant (at most eight comparisons, made once, when its first object needs it).
+const RECENT_MATERIALS: usize = 8;
 
 impl<'b, 's, R: Real> Builder<'b, 's, R> {
     fn new(buffers: NffBuffers<'b, R>) -> Self {
@@ -499,6 +512,8 @@ impl<'b, 's, R: Real> Builder<'b, 's, R> {
             camera: None,
             background: None,
             fill: None,
+            recent: [0; RECENT_MATERIALS],
+            recent_count: 0,
             primitives: 0,
             skipped: 0,
         }
@@ -595,6 +610,13 @@ impl<'b, 's, R: Real> Builder<'b, 's, R> {
         if let Some(i) = f.index {
             return Ok(i);
         }
+        // The same material as one of the last few stored (SPD cycles through a few): share it.
+        let stored = self.materials.as_slice();
+        let recent = &self.recent[..self.recent_count.min(RECENT_MATERIALS)];
+        if let Some(&i) = recent.iter().find(|&&i| stored[i as usize] == f.material) {
+            f.index = Some(i);
+            return Ok(i);
+        }
         // `Object::material` is a u16.
         let capacity = self.materials.capacity().min(u16::MAX as usize + 1);
         let index = self.materials.len();
@@ -612,6 +634,8 @@ impl<'b, 's, R: Real> Builder<'b, 's, R> {
             .push(f.material.clone())
             .map_err(|_| too_many)?;
         f.index = Some(index as u16);
+        self.recent[self.recent_count % RECENT_MATERIALS] = index as u16;
+        self.recent_count += 1;
         Ok(index as u16)
     }
 

@@ -238,7 +238,7 @@ fn fill_maps_to_weighted_lobes() {
 }
 
 #[test]
-fn materials_are_stored_when_used_and_deduplicated_against_the_previous_f() {
+fn materials_are_stored_when_used_and_deduplicated_against_the_recent_ones() {
     let a = "f 1 0 0 1 0 100000 0 0\n";
     let b = "f 0 1 0 1 0 100000 0 0\n";
     let s = "s 0 0 0 1\n";
@@ -249,16 +249,41 @@ fn materials_are_stored_when_used_and_deduplicated_against_the_previous_f() {
     };
     // HEAD's own `f` is never used.
     assert_eq!(count(format!("{a}{s}{a}{s}{a}{s}")), 1);
-    assert_eq!(count(format!("{a}{s}{b}{s}{a}{s}")), 3);
+    // `a` is one of the last eight materials stored when it comes back.
+    assert_eq!(count(format!("{a}{s}{b}{s}{a}{s}")), 2);
     assert_eq!(count(format!("{a}{b}{s}")), 1);
-    // Only the previous `f` is compared: `b` came between.
-    assert_eq!(count(format!("{a}{s}{b}{a}{s}")), 2);
+    assert_eq!(count(format!("{a}{s}{b}{a}{s}")), 1);
+    // Nine materials in turn: each has been pushed out of the last eight when it comes back.
+    let nine: String = (0..18)
+        .map(|i| format!("f {} 0 0 1 0 100000 0 0\n{s}", (i % 9) as f64 / 10.0))
+        .collect();
+    assert_eq!(count(nine), 18);
     assert_eq!(count(String::new()), 0);
     // `-0` and `0` are the same value.
     assert_eq!(
         count(format!("{a}{s}{}{s}", a.replacen(" 0 0\n", " 0 -0\n", 1))),
         1
     );
+}
+
+#[test]
+fn a_cycle_of_a_few_materials_never_runs_out_of_material_indices() {
+    // SPD's `lattice -s 25` writes 68,277 `f`, cycling through four materials (a sphere, then a
+    // cylinder along each axis): more than the 65,536 that `Object::material` can index, were each `f`
+    // stored. Read as the four materials they are, the file fits.
+    let fills = [
+        "f 0.9 0.9 0.9 0.5 0.5 3.0827 0 0",
+        "f 0.9 0.1 0.1 0.99 0 100000 0 0",
+        "f 0.1 0.9 0.1 0.99 0 100000 0 0",
+        "f 0.1 0.1 0.9 0.99 0 100000 0 0",
+    ];
+    let mut src = String::from(HEAD);
+    for i in 0..70_000 {
+        src.push_str(fills[i % 4]);
+        src.push_str(&format!("\ns {} 0 0 0.1\n", i % 100));
+    }
+    let s = parse_nff::<f32>(&src).unwrap_or_else(|e| panic!("{}", e.report("t.nff", &src)));
+    assert_eq!((s.objects, s.materials), (70_000, 4));
 }
 
 #[test]
