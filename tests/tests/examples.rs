@@ -1,6 +1,7 @@
-//! Every scene in `examples/scenes/` and every shared SPD scene (`data/nff/`) renders without NaN or infinity, f32 and f64 agree (PSNR at least
-//! 50 dB on the 8-bit image), fixed point agrees with f64 to at least 38 dB, and the f64 render matches its
-//! committed golden image exactly.
+//! Every scene in `examples/scenes/` and every SPD scene (`data/nff/`) renders without NaN or infinity, f32 and f64 agree (PSNR at least
+//! 50 dB on the 8-bit image), fixed point agrees with f64 to at least 38 dB (or, for the SPD scenes listed
+//! in [`FIXED_OUT_OF_RANGE`], refuses the scene at load with a located working-range error), and the f64
+//! render matches its committed golden image exactly.
 //!
 //! Regenerate the goldens after an intended change with
 //! `SNELL_BLESS=1 cargo test -p snell-tests --test examples` and look at what changed before committing.
@@ -12,6 +13,19 @@ use snell_host::{render_image, with_scene, AccelStorage, CliError, RenderOptions
 
 /// Small renders: the width of every golden image.
 const WIDTH: u32 = 96;
+
+/// Scenes that fixed point refuses: outside its working range (`snell_core::check_limits`). shells1's
+/// spheres shrink to a radius of 0.0035, below the 0.01 smallest feature.
+const FIXED_OUT_OF_RANGE: &[&str] = &["shells1"];
+
+/// The error fixed point reports for a scene outside its working range, as `snell` prints it.
+fn fixed_refusal(path: &Path) -> Option<String> {
+    let src = std::fs::read_to_string(path).unwrap();
+    let file = path.display().to_string();
+    with_scene::<snell_core::Fixed, _>(&file, &src, |_| Ok(()))
+        .err()
+        .map(|e| e.to_string())
+}
 
 fn scenes() -> Vec<PathBuf> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -95,6 +109,37 @@ fn psnr(a: &image::RgbImage, b: &image::RgbImage) -> f64 {
     }
 }
 
+/// Fixed point against f64: at least 38 dB, and the same hit or miss on 99.5% of the primary rays.
+fn check_fixed(
+    path: &Path,
+    name: &str,
+    img64: &image::RgbImage,
+    db: f64,
+    failures: &mut Vec<String>,
+) {
+    let (imgfx, _) = render::<snell_core::Fixed>(path);
+    let dbfx = psnr(&imgfx, img64);
+    eprintln!("{name}: against f64, f32 {db:.1} dB, fixed {dbfx:.1} dB");
+    if dbfx < 38.0 {
+        failures.push(format!(
+            "{name}: fixed against f64 PSNR {dbfx:.1} dB < 38 dB"
+        ));
+    }
+    // Geometry: the same hit or miss on at least 99.5% of the depth AOV's pixels.
+    let (d64, dfx) = (depth::<f64>(path), depth::<snell_core::Fixed>(path));
+    let differ = d64
+        .iter()
+        .zip(&dfx)
+        .filter(|(a, b)| a.is_some() != b.is_some())
+        .count();
+    if differ * 200 > d64.len() {
+        failures.push(format!(
+            "{name}: fixed and f64 disagree on hit or miss on {differ} of {} pixels",
+            d64.len()
+        ));
+    }
+}
+
 #[test]
 fn examples_are_finite_agree_across_numeric_types_and_match_goldens() {
     let bless = std::env::var_os("SNELL_BLESS").is_some();
@@ -113,29 +158,21 @@ fn examples_are_finite_agree_across_numeric_types_and_match_goldens() {
             }
         }
         let db = psnr(&img32, &img64);
-        let (imgfx, _) = render::<snell_core::Fixed>(&path);
-        let dbfx = psnr(&imgfx, &img64);
-        eprintln!("{name}: against f64, f32 {db:.1} dB, fixed {dbfx:.1} dB");
         if db < 50.0 {
             failures.push(format!("{name}: f32 against f64 PSNR {db:.1} dB < 50 dB"));
         }
-        if dbfx < 38.0 {
-            failures.push(format!(
-                "{name}: fixed against f64 PSNR {dbfx:.1} dB < 38 dB"
-            ));
-        }
-        // Geometry: the same hit or miss on at least 99.5% of the depth AOV's pixels.
-        let (d64, dfx) = (depth::<f64>(&path), depth::<snell_core::Fixed>(&path));
-        let differ = d64
-            .iter()
-            .zip(&dfx)
-            .filter(|(a, b)| a.is_some() != b.is_some())
-            .count();
-        if differ * 200 > d64.len() {
-            failures.push(format!(
-                "{name}: fixed and f64 disagree on hit or miss on {differ} of {} pixels",
-                d64.len()
-            ));
+        if FIXED_OUT_OF_RANGE.contains(&name.as_str()) {
+            // Refused where the first out-of-range object is written: FILE:LINE:COL and the limit.
+            match fixed_refusal(&path) {
+                Some(e) if e.contains(".nff:") && e.contains("outside the fixed working range") => {
+                    eprintln!("{name}: against f64, f32 {db:.1} dB, fixed refused");
+                }
+                other => failures.push(format!(
+                    "{name}: expected fixed point to refuse it with a located range error, got {other:?}"
+                )),
+            }
+        } else {
+            check_fixed(&path, &name, &img64, db, &mut failures);
         }
         let golden = golden_dir.join(format!("{name}.png"));
         if bless {
