@@ -84,7 +84,15 @@ fn native<R: Real>(
     (pixels, stats)
 }
 
+/// SPD scenes outside fixed point's working range, which it refuses at load (`tests/examples.rs` checks
+/// the refusal): not rendered in `Fixed`.
+const FIXED_OUT_OF_RANGE: &[&str] = &["shells1"];
+
 fn check<R: Real>(path: &Path) {
+    let name = path.file_stem().unwrap().to_string_lossy();
+    if R::NAME == Fixed::NAME && FIXED_OUT_OF_RANGE.contains(&name.as_ref()) {
+        return;
+    }
     let src = std::fs::read_to_string(path).unwrap();
     let file = path.display().to_string();
     with_scene::<R, _>(&file, &src, |parsed| {
