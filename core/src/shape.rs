@@ -603,15 +603,23 @@ fn before<R: Real>(p: Vec3<R>, q: Vec3<R>) -> bool {
     }
 }
 
-/// The side of the edge `p -> q` (relative to the ray origin) that direction `d` passes: the sign of
-/// `(p x q) . d`, always computed with the ends in canonical order, so two triangles sharing the edge get
-/// the same value with opposite signs and no ray slips between them.
+/// The side of the edge `a -> b` that a ray from `o` along `d` passes: the sign of
+/// `((a - o) x (b - o)) . d`, always computed with the ends in canonical order, so two triangles sharing the
+/// edge get the same value with opposite signs and no ray slips between them.
+///
+/// It is evaluated as `((a - o) x (b - a)) . d`, the same value in exact arithmetic: the edge vector
+/// `b - a` is taken from the vertices themselves, so the rounding error of the products scales with the
+/// edge's length rather than with the distance to the ray's origin. With `(a - o) x (b - o)`, two nearly
+/// parallel long vectors, the cross product cancelled, and for a small triangle far from the origin the
+/// test was off by far more than the triangle's bounding box allows for: a ray could pass the edge shared
+/// by two triangles on the side of the one whose box it misses, and a BVH then lost the hit (SPD sombrero
+/// at size 4). In fixed point both forms are the same bits (its cross product is exact before rounding).
 #[inline(always)]
-fn edge_side<R: Real>(p: Vec3<R>, q: Vec3<R>, d: Vec3<R>) -> R {
-    if before(p, q) {
-        R::triple(p, q, d)
+fn edge_side<R: Real>(a: Vec3<R>, b: Vec3<R>, o: Vec3<R>, d: Vec3<R>) -> R {
+    if before(a, b) {
+        R::triple(a - o, b - a, d)
     } else {
-        -R::triple(q, p, d)
+        -R::triple(b - o, a - b, d)
     }
 }
 
@@ -621,10 +629,9 @@ impl<R: Real> Spanned<R> {
     #[inline]
     fn watertight_inside(&self, ray: &Ray<R>) -> bool {
         let [a, b, c] = self.vertices;
-        let (a, b, c) = (a - ray.o, b - ray.o, c - ray.o);
-        let e0 = edge_side(a, b, ray.d);
-        let e1 = edge_side(b, c, ray.d);
-        let e2 = edge_side(c, a, ray.d);
+        let e0 = edge_side(a, b, ray.o, ray.d);
+        let e1 = edge_side(b, c, ray.o, ray.d);
+        let e2 = edge_side(c, a, ray.o, ray.d);
         (e0 >= R::ZERO && e1 >= R::ZERO && e2 >= R::ZERO)
             || (e0 <= R::ZERO && e1 <= R::ZERO && e2 <= R::ZERO)
     }
