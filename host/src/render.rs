@@ -3,7 +3,7 @@
 
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
-use snell_core::{Antialias, Real, Renderer, Rgb, Sampler, SceneError, SpanState, Stats};
+use snell_core::{Real, Renderer, Rgb, Sampler, SceneError, SpanState, Stats};
 
 use crate::output::LinearImage;
 
@@ -29,11 +29,11 @@ pub struct FloatImage {
     pub data: Vec<f32>,
 }
 
-/// Rows per band of [`render_image`] under adaptive antialiasing, which shares corner samples between
-/// the rows of a band and traces the top corners of each band again, so a band of 16 rows traces 1/16
-/// more corner rows than one pass would. Other sampling keeps nothing from one row to the next and
-/// renders bands of one row, the finest split for rayon to balance. Fixed, not derived from the thread
-/// count, so that the counters too are the same at any thread count.
+/// Rows per band of [`render_image`]: adaptive antialiasing shares corner samples between the rows of a
+/// band and traces the top corners of each band again, so a band of 16 rows traces 1/16 more corner
+/// rows than one pass would. Fixed, not derived from the thread count, so that the counters too are the
+/// same at any thread count. (Bands of one row for the other sampling modes measured the same on two
+/// threads: tinyraytracer 115.7 against 115.8 ms.)
 pub const BAND_ROWS: u32 = 16;
 
 /// Runs `f(y, row, stats)` for every row of a `width x height` image of `channels` floats per pixel, in
@@ -118,18 +118,8 @@ fn bands_of<T: Copy + Default + Send>(
     (data, stats)
 }
 
-/// Rows per band for `sampler`: [`BAND_ROWS`] under adaptive antialiasing (its corners are shared
-/// within a band), else 1.
-fn band_rows<R: Real, const RAYS: usize, const MEDIA: usize>(
-    sampler: &Sampler<'_, '_, '_, R, RAYS, MEDIA>,
-) -> u32 {
-    match sampler.antialias() {
-        Antialias::Adaptive { .. } => BAND_ROWS,
-        Antialias::Stratified { .. } => 1,
-    }
-}
-
-/// Renders the rows of `sampler`'s image into bands of `pixel`s: `put(dst, src)` stores one pixel.
+/// Renders the rows of `sampler`'s image in bands of [`BAND_ROWS`], `per_pixel` elements of `T` a pixel:
+/// `put(dst, src)` stores one.
 fn sample_bands<R: Real, const RAYS: usize, const MEDIA: usize, T: Copy + Default + Send>(
     sampler: &Sampler<'_, '_, '_, R, RAYS, MEDIA>,
     width: u32,
@@ -139,29 +129,23 @@ fn sample_bands<R: Real, const RAYS: usize, const MEDIA: usize, T: Copy + Defaul
     put: impl Fn(&mut [T], Rgb<R>) + Sync,
 ) -> (Vec<T>, Stats) {
     let row_len = width as usize * per_pixel;
-    bands_of(
-        row_len,
-        height,
-        band_rows(sampler),
-        options,
-        |y0, rows, stats| {
-            let mut scratch = vec![Rgb::<R>::BLACK; sampler.scratch_len()];
-            let mut state = SpanState::new();
-            let mut span = vec![Rgb::<R>::BLACK; width as usize];
-            for (j, row) in rows.chunks_exact_mut(row_len).enumerate() {
-                sampler
-                    .render_span(0, y0 + j as u32, &mut span, &mut scratch, &mut state, stats)
-                    .expect("a whole row of the image, with the scratch it asks for");
-                for (dst, &src) in row.chunks_exact_mut(per_pixel).zip(&span) {
-                    put(dst, src);
-                }
+    bands_of(row_len, height, BAND_ROWS, options, |y0, rows, stats| {
+        let mut scratch = vec![Rgb::<R>::BLACK; sampler.scratch_len()];
+        let mut state = SpanState::new();
+        let mut span = vec![Rgb::<R>::BLACK; width as usize];
+        for (j, row) in rows.chunks_exact_mut(row_len).enumerate() {
+            sampler
+                .render_span(0, y0 + j as u32, &mut span, &mut scratch, &mut state, stats)
+                .expect("a whole row of the image, with the scratch it asks for");
+            for (dst, &src) in row.chunks_exact_mut(per_pixel).zip(&span) {
+                put(dst, src);
             }
-        },
-    )
+        }
+    })
 }
 
 /// Renders a `width x height` image of linear radiance as 3 floats per pixel, sampled as the scene's
-/// antialiasing setting says, in bands of rows (see [`BAND_ROWS`]).
+/// antialiasing setting says, in bands of [`BAND_ROWS`] rows.
 ///
 /// # Errors
 /// [`SceneError`] when the camera cannot produce rays for this size and sampling.
