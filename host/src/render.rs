@@ -3,7 +3,7 @@
 
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
-use snell_core::{Real, Renderer, Rgb, Sampler, SceneError, SpanState, Stats};
+use snell_core::{Real, Renderer, Rgb, SceneError, SpanState, Stats};
 
 use crate::output::LinearImage;
 
@@ -32,8 +32,7 @@ pub struct FloatImage {
 /// Rows per band of [`render_image`]: adaptive antialiasing shares corner samples between the rows of a
 /// band and traces the top corners of each band again, so a band of 16 rows traces 1/16 more corner
 /// rows than one pass would. Fixed, not derived from the thread count, so that the counters too are the
-/// same at any thread count. (Bands of one row for the other sampling modes measured the same on two
-/// threads: tinyraytracer 115.7 against 115.8 ms.)
+/// same at any thread count.
 pub const BAND_ROWS: u32 = 16;
 
 /// Runs `f(y, row, stats)` for every row of a `width x height` image of `channels` floats per pixel, in
@@ -61,26 +60,6 @@ pub fn render_bands(
     options: RenderOptions,
     f: impl Fn(u32, &mut [f32], &mut Stats) + Sync,
 ) -> (FloatImage, Stats) {
-    let (data, stats) = bands_of(width as usize * channels, height, band, options, f);
-    (
-        FloatImage {
-            width,
-            height,
-            channels,
-            data,
-        },
-        stats,
-    )
-}
-
-/// [`render_bands`] over rows of `row_len` elements of any type: the image's storage, allocated once.
-fn bands_of<T: Copy + Default + Send>(
-    row_len: usize,
-    height: u32,
-    band: u32,
-    options: RenderOptions,
-    f: impl Fn(u32, &mut [T], &mut Stats) + Sync,
-) -> (Vec<T>, Stats) {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(options.threads.unwrap_or(0))
         .build()
@@ -94,8 +73,9 @@ fn bands_of<T: Copy + Default + Send>(
         );
         bar
     });
+    let row_len = width as usize * channels;
     let band = band.max(1);
-    let mut data = vec![T::default(); row_len * height as usize];
+    let mut data = vec![0f32; row_len * height as usize];
     let stats = pool.install(|| {
         data.par_chunks_mut((row_len * band as usize).max(1))
             .enumerate()
@@ -115,33 +95,15 @@ fn bands_of<T: Copy + Default + Send>(
     if let Some(bar) = bar {
         bar.finish_and_clear();
     }
-    (data, stats)
-}
-
-/// Renders the rows of `sampler`'s image in bands of [`BAND_ROWS`], `per_pixel` elements of `T` a pixel:
-/// `put(dst, src)` stores one.
-fn sample_bands<R: Real, const RAYS: usize, const MEDIA: usize, T: Copy + Default + Send>(
-    sampler: &Sampler<'_, '_, '_, R, RAYS, MEDIA>,
-    width: u32,
-    height: u32,
-    per_pixel: usize,
-    options: RenderOptions,
-    put: impl Fn(&mut [T], Rgb<R>) + Sync,
-) -> (Vec<T>, Stats) {
-    let row_len = width as usize * per_pixel;
-    bands_of(row_len, height, BAND_ROWS, options, |y0, rows, stats| {
-        let mut scratch = vec![Rgb::<R>::BLACK; sampler.scratch_len()];
-        let mut state = SpanState::new();
-        let mut span = vec![Rgb::<R>::BLACK; width as usize];
-        for (j, row) in rows.chunks_exact_mut(row_len).enumerate() {
-            sampler
-                .render_span(0, y0 + j as u32, &mut span, &mut scratch, &mut state, stats)
-                .expect("a whole row of the image, with the scratch it asks for");
-            for (dst, &src) in row.chunks_exact_mut(per_pixel).zip(&span) {
-                put(dst, src);
-            }
-        }
-    })
+    (
+        FloatImage {
+            width,
+            height,
+            channels,
+            data,
+        },
+        stats,
+    )
 }
 
 /// Renders a `width x height` image of linear radiance as 3 floats per pixel, sampled as the scene's
@@ -156,22 +118,31 @@ pub fn render_radiance<R: Real, const RAYS: usize, const MEDIA: usize>(
     options: RenderOptions,
 ) -> Result<(FloatImage, Stats), SceneError> {
     let sampler = renderer.sampler(width, height)?;
-    let (data, stats) = sample_bands(&sampler, width, height, 3, options, |dst, src| {
-        dst.copy_from_slice(&src.to_f32())
-    });
-    Ok((
-        FloatImage {
-            width,
-            height,
-            channels: 3,
-            data,
+    let row_len = width as usize * 3;
+    Ok(render_bands(
+        width,
+        height,
+        3,
+        BAND_ROWS,
+        options,
+        |y0, rows, stats| {
+            let mut scratch = vec![Rgb::<R>::BLACK; sampler.scratch_len()];
+            let mut state = SpanState::new();
+            let mut span = vec![Rgb::<R>::BLACK; width as usize];
+            for (j, row) in rows.chunks_exact_mut(row_len).enumerate() {
+                sampler
+                    .render_span(0, y0 + j as u32, &mut span, &mut scratch, &mut state, stats)
+                    .expect("a whole row of the image, with the scratch it asks for");
+                for (dst, src) in row.chunks_exact_mut(3).zip(&span) {
+                    dst.copy_from_slice(&src.to_f32());
+                }
+            }
         },
-        stats,
     ))
 }
 
 /// Renders a `width x height` image of linear radiance, sampled as the scene's antialiasing setting
-/// says, as [`render_radiance`] does, straight into the image's pixels.
+/// says ([`render_radiance`]).
 ///
 /// # Errors
 /// [`SceneError`] when the camera cannot produce rays for this size.
@@ -181,10 +152,12 @@ pub fn render_image<R: Real, const RAYS: usize, const MEDIA: usize>(
     height: u32,
     options: RenderOptions,
 ) -> Result<(LinearImage, Stats), SceneError> {
-    let sampler = renderer.sampler(width, height)?;
-    let (pixels, stats) = sample_bands(&sampler, width, height, 1, options, |dst, src| {
-        dst[0] = src.to_f32()
-    });
+    let (img, stats) = render_radiance(renderer, width, height, options)?;
+    let pixels = img
+        .data
+        .chunks_exact(3)
+        .map(|c| [c[0], c[1], c[2]])
+        .collect();
     Ok((
         LinearImage {
             width,
