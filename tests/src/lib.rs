@@ -1,6 +1,6 @@
 //! Shared helpers for the workspace test suites: a seeded PRNG, conversions between numeric types, the
 //! Mitsuba Fresnel oracle, a [`PathObserver`] that records what a trace did, and builders for materials
-//! and random shapes.
+//! and random shapes, and the SPD scenes fixed point refuses.
 //!
 //! Everything here is deterministic: every random loop in the suites starts from a seed it prints on
 //! failure, so a failing case can be replayed exactly.
@@ -74,6 +74,11 @@ impl SplitMix64 {
         self.unit_vector() * self.uniform().cbrt()
     }
 }
+
+/// SPD scenes in `data/nff/` that fixed point refuses at load, outside its working range
+/// (`snell_core::check_limits`): shells1's spheres shrink to a radius of 0.0035, below the 0.01 smallest
+/// feature. `tests/examples.rs` checks the refusal; the other suites skip them in `Fixed`.
+pub const FIXED_OUT_OF_RANGE: &[&str] = &["shells1"];
 
 /// Converts an `f64` vector to the numeric type under test (rounding to nearest).
 pub fn to_r<R: Real>(v: Vec3<f64>) -> Vec3<R> {

@@ -9,6 +9,7 @@ use std::sync::OnceLock;
 
 use snell_core::{Fixed, PixelSink, Real, Renderer, Rgb, Stats};
 use snell_host::{render_image, render_rows, with_scene, AccelStorage, CliError, RenderOptions};
+use snell_tests::FIXED_OUT_OF_RANGE;
 
 /// Width of the renders (height from the scene's aspect ratio).
 const WIDTH: u32 = 40;
@@ -83,10 +84,6 @@ fn native<R: Real>(
         .collect();
     (pixels, stats)
 }
-
-/// SPD scenes outside fixed point's working range, which it refuses at load (`tests/examples.rs` checks
-/// the refusal): not rendered in `Fixed`.
-const FIXED_OUT_OF_RANGE: &[&str] = &["shells1"];
 
 fn check<R: Real>(path: &Path) {
     let name = path.file_stem().unwrap().to_string_lossy();

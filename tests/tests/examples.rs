@@ -10,13 +10,10 @@ use std::path::{Path, PathBuf};
 
 use snell_core::Real;
 use snell_host::{render_image, with_scene, AccelStorage, CliError, RenderOptions};
+use snell_tests::FIXED_OUT_OF_RANGE;
 
 /// Small renders: the width of every golden image.
 const WIDTH: u32 = 96;
-
-/// Scenes that fixed point refuses: outside its working range (`snell_core::check_limits`). shells1's
-/// spheres shrink to a radius of 0.0035, below the 0.01 smallest feature.
-const FIXED_OUT_OF_RANGE: &[&str] = &["shells1"];
 
 /// The error fixed point reports for a scene outside its working range, as `snell` prints it.
 fn fixed_refusal(path: &Path) -> Option<String> {

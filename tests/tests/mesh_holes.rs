@@ -8,21 +8,7 @@
 
 use snell_core::bvh::storage_for;
 use snell_core::{Bvh, BvhNode, Object, Ray, Shape, Vec3};
-
-/// SplitMix64.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
+use snell_tests::SplitMix64;
 
 /// Cells per side.
 const N: usize = 64;
@@ -74,18 +60,29 @@ fn rays_through_shared_edges_of_a_distant_fine_mesh_always_hit() {
         }
         best
     };
+    // The ray from `o` towards `target`, and what the BVH finds along it.
+    let aim = |o: [f64; 3], target: [f64; 3]| {
+        let d = v32([target[0] - o[0], target[1] - o[1], target[2] - o[2]])
+            .try_normalize()
+            .unwrap();
+        let ray = Ray::new(v32(o), d);
+        let found = bvh
+            .intersect(&objects, &ray, f32::INFINITY)
+            .map(|(h, k)| (h.t, k));
+        (ray, found)
+    };
     for seed in 0..4u64 {
-        let mut rng = Rng(seed);
+        let mut rng = SplitMix64::new(seed);
         let mut misses = Vec::new();
         for ray_index in 0..4000 {
             // A point on an interior edge of the mesh (along x, along z or the cell's diagonal), moved off
             // it by a few parts in a million of a cell, seen from a random origin about 15 units away.
             let (i, j) = (
-                1 + (rng.next() * (N - 2) as f64) as usize,
-                1 + (rng.next() * (N - 2) as f64) as usize,
+                1 + (rng.uniform() * (N - 2) as f64) as usize,
+                1 + (rng.uniform() * (N - 2) as f64) as usize,
             );
-            let s = rng.next();
-            let (p, q) = match (rng.next() * 3.0) as usize {
+            let s = rng.uniform();
+            let (p, q) = match (rng.uniform() * 3.0) as usize {
                 0 => (vertex(i, j), vertex(i + 1, j)),
                 1 => (vertex(i, j), vertex(i, j + 1)),
                 _ => (vertex(i, j), vertex(i + 1, j + 1)),
@@ -101,13 +98,7 @@ fn rays_through_shared_edges_of_a_distant_fine_mesh_always_hit() {
                 rng.range(4.0, 6.0),
                 rng.range(-9.0, -7.0),
             ];
-            let d = v32([target[0] - o[0], target[1] - o[1], target[2] - o[2]])
-                .try_normalize()
-                .unwrap();
-            let ray = Ray::new(v32(o), d);
-            let found = bvh
-                .intersect(&objects, &ray, f32::INFINITY)
-                .map(|(h, k)| (h.t, k));
+            let (ray, found) = aim(o, target);
             if found.is_none() {
                 misses.push(format!(
                     "seed {seed}, ray {ray_index}: {ray:?} (flat list: {:?})",
@@ -123,13 +114,7 @@ fn rays_through_shared_edges_of_a_distant_fine_mesh_always_hit() {
                     vertex(i, j)[1],
                     vertex(i, j)[2] + u * CELL,
                 ];
-                let d = v32([inner[0] - o[0], inner[1] - o[1], inner[2] - o[2]])
-                    .try_normalize()
-                    .unwrap();
-                let ray = Ray::new(v32(o), d);
-                let found = bvh
-                    .intersect(&objects, &ray, f32::INFINITY)
-                    .map(|(h, k)| (h.t, k));
+                let (ray, found) = aim(o, inner);
                 assert!(
                     found.is_some(),
                     "seed {seed}, ray {ray_index}: {ray:?} missed a cell's interior"
