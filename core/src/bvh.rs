@@ -20,7 +20,7 @@ const MAX_LEAF_SIZE: usize = 8;
 const BINS: usize = 12;
 
 /// One node: bounds, and either two children (`count == 0`, children at `start` and `start + 1`) or
-/// `count` primitives at `indices[start..start + count]`.
+/// `count` primitives at `indices[start..start + count]`. 32 bytes in `f32` and fixed point.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct BvhNode<R> {
     /// Minimum corner of the bounds.
@@ -31,8 +31,6 @@ pub struct BvhNode<R> {
     pub start: u32,
     /// Number of primitives; 0 for an interior node.
     pub count: u32,
-    /// Split axis of an interior node (the near child along it is visited first).
-    pub axis: u8,
 }
 
 /// Why a BVH could not be built.
@@ -170,7 +168,6 @@ impl<'a, R: Real> Bvh<'a, R> {
                 max: Vec3::ZERO,
                 start: 0,
                 count: 0,
-                axis: 0,
             };
         }
         while top > 0 {
@@ -194,7 +191,6 @@ impl<'a, R: Real> Bvh<'a, R> {
                     max: bounds.max,
                     start,
                     count: count as u32,
-                    axis: 0,
                 };
             };
             if count <= LEAF_SIZE || depth as usize >= MAX_DEPTH || !(extent > R::ZERO) {
@@ -269,7 +265,6 @@ impl<'a, R: Real> Bvh<'a, R> {
                 max: bounds.max,
                 start: left,
                 count: 0,
-                axis: axis as u8,
             };
             work[top] = (left, start, start + mid as u32, depth + 1);
             work[top + 1] = (left + 1, start + mid as u32, end, depth + 1);
@@ -565,6 +560,15 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn node_sizes() {
+        // Bounds, first index and count: 32 bytes in f32 and fixed point (36 with the split axis the
+        // node used to carry, which no traversal read), 56 in f64.
+        assert_eq!(core::mem::size_of::<BvhNode<f32>>(), 32);
+        assert_eq!(core::mem::size_of::<BvhNode<crate::Fixed>>(), 32);
+        assert_eq!(core::mem::size_of::<BvhNode<f64>>(), 56);
     }
 
     #[test]
