@@ -88,6 +88,9 @@ pub struct LoadedScene<'b, R> {
     pub primitive_of: &'b [u32],
     /// The file's format.
     pub format: SceneFormat,
+    /// NFF polygons without area (collinear or coincident vertices) that gave no object: invisible,
+    /// so skipped (`docs/nff.md`, "Degenerate input"); 0 for the scene language, which refuses them.
+    pub skipped: usize,
 }
 
 impl<R> LoadedScene<'_, R> {
@@ -148,6 +151,7 @@ pub fn with_scene<R: Real, T>(
                 height: parsed.height,
                 primitive_of: &[],
                 format: SceneFormat::Snl,
+                skipped: 0,
             })
         }
         SceneFormat::Nff => {
@@ -176,6 +180,7 @@ pub fn with_scene<R: Real, T>(
                 height: parsed.height,
                 primitive_of: parsed.primitive_of,
                 format: SceneFormat::Nff,
+                skipped: parsed.skipped,
             })
         }
     }

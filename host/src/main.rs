@@ -306,11 +306,14 @@ fn run(cli: Cli) -> Result<(), CliError> {
         Command::Check { scene } => {
             let src = read_scene_file(&scene)?;
             let file = scene.display().to_string();
-            with_scene::<f64, _>(&file, &src, |parsed| {
+            let skipped = with_scene::<f64, _>(&file, &src, |parsed| {
                 AccelStorage::new().renderer(&file, &parsed.scene)?;
-                Ok(())
+                Ok(parsed.skipped)
             })?;
-            println!("{file}: ok");
+            match skipped {
+                0 => println!("{file}: ok"),
+                n => println!("{file}: ok; skipped {}", skipped_polygons(n)),
+            }
             Ok(())
         }
         Command::Info { scene } => {
@@ -624,6 +627,12 @@ fn percent(part: u64, whole: u64) -> f64 {
     }
 }
 
+/// What `check` and `info` say of NFF polygons without area.
+fn skipped_polygons(n: usize) -> String {
+    let s = if n == 1 { "" } else { "s" };
+    format!("{n} polygon{s} without area (invisible)")
+}
+
 fn describe<R: Real>(file: &str, parsed: &LoadedScene<'_, R>, f: Features, bvh: bool) -> String {
     let scene = &parsed.scene;
     let mut kinds = [0usize; 8];
@@ -668,6 +677,12 @@ fn describe<R: Real>(file: &str, parsed: &LoadedScene<'_, R>, f: Features, bvh: 
             shapes.join(", ")
         }
     ));
+    if parsed.skipped > 0 {
+        out.push_str(&format!(
+            "skipped at load: {}\n",
+            skipped_polygons(parsed.skipped)
+        ));
+    }
     out.push_str(&format!(
         "acceleration: {}\n",
         if bvh {

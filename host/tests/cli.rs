@@ -405,12 +405,27 @@ fn nff_files_render_check_and_info_like_snl() {
     let o = snell(&["render", &nff("tetra2.nff"), "-o", out2.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(image::open(&out2).unwrap().width(), 512);
+    // teapot1 has four `pp` at the spout's tip whose vertices lie on one line: skipped, and said so.
     let o = snell(&["check", &nff("teapot1.nff")]);
     assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).ends_with(": ok; skipped 4 polygons without area (invisible)\n"),
+        "{}",
+        stdout(&o)
+    );
+    let o = snell(&["info", &nff("teapot1.nff")]);
+    let text = stdout(&o);
+    assert!(
+        text.contains("skipped at load: 4 polygons without area (invisible)\n"),
+        "{text}"
+    );
     let o = snell(&["info", &nff("gears1.nff")]);
     let text = stdout(&o);
     assert!(text.contains("objects: 574 (574 triangles)"), "{text}");
     assert!(text.contains("lights: 5"), "{text}");
+    assert!(!text.contains("skipped at load"), "{text}");
+    let o = snell(&["check", &nff("gears1.nff")]);
+    assert!(stdout(&o).ends_with(": ok\n"), "{}", stdout(&o));
     // A polygon's triangles all report the polygon's index in the id AOV.
     let ids = dir.join("ids.pfm");
     let o = snell(&[
