@@ -38,7 +38,9 @@
 //! A scene that needs a feature this build lacks is refused by [`Renderer::new`] with
 //! [`SceneError::Disabled`] naming the [`BuildFeature`], never rendered without it.
 #![no_std]
-#![forbid(unsafe_code)]
+// One exception, measured (docs/embedded.md): `math::vsqrt`, the Cortex-M4F's square-root instruction
+// through inline assembly, on ARM with hard float only.
+#![deny(unsafe_code)]
 #![deny(missing_docs)]
 // `!(a < b)` is written on purpose throughout: unlike `a >= b` it is also true when a value is NaN, so
 // non-finite data takes the safe branch.

@@ -8,53 +8,41 @@
 #[inline(always)]
 pub(crate) fn sqrtf(x: f32) -> f32 {
     #[cfg(all(target_arch = "arm", target_abi = "eabihf"))]
-    return sqrtf_by_division(x);
+    return vsqrt(x);
     #[cfg(not(all(target_arch = "arm", target_abi = "eabihf")))]
     libm::sqrtf(x)
 }
 
-/// `sqrt(x)` correctly rounded, equal to `libm::sqrtf` for every input, for ARM with a hardware FPU
-/// (`eabihf`: the Cortex-M4F), where stable Rust in `no_std` has no way to the `vsqrt.f32` instruction
-/// and libm's integer square root takes more instructions: two Newton steps with the FPU's division
-/// estimate the root's 24-bit significand `q`, and an exact integer remainder (one 32-bit multiply)
-/// corrects it to the nearest. Positive normal inputs only; zeros, subnormals, negatives, infinities and
-/// NaN go to libm. The estimate depends only on the significand and the exponent's parity, so the test
-/// over `[1, 4)` (below) covers every estimate; all 2^32 inputs by an ignored test.
-#[cfg_attr(not(all(target_arch = "arm", target_abi = "eabihf")), allow(dead_code))]
-#[inline]
-pub(crate) fn sqrtf_by_division(x: f32) -> f32 {
-    const FRACTION: u32 = 0x007f_ffff;
-    const ONE: u32 = 0x0080_0000;
-    let bits = x.to_bits();
-    // Sign 0 and a biased exponent in 1..=254.
-    if bits.wrapping_sub(ONE) >= 0x7f00_0000 {
-        return libm::sqrtf(x);
+/// `sqrt(x)` by the FPU's `vsqrt.f32` on ARM with hard float (the Cortex-M4F's FPv4-SP, the M7's and the
+/// M33's): IEEE 754's correctly rounded square root, so equal to `libm::sqrtf` for every input (NaN
+/// payloads aside), in one instruction of 14 cycles. Stable Rust has no safe way to it in `no_std`
+/// (`core::f32::math::sqrt` is unstable), hence the crate's only `unsafe`; and the FPU's register classes
+/// need the `vfp2` target feature, which is unstable too, so the operands travel in core registers and
+/// the assembly saves and restores the one FPU register it uses.
+#[cfg(all(target_arch = "arm", target_abi = "eabihf"))]
+#[allow(unsafe_code)]
+#[inline(always)]
+fn vsqrt(x: f32) -> f32 {
+    let root: u32;
+    // SAFETY: the block moves `x` into s0, takes its square root there, moves the result out and puts
+    // s0's previous value back, so every register but the declared outputs is as it was. It touches no
+    // memory and no stack; beyond its result it can only set FPSCR's cumulative exception bits (invalid,
+    // for a negative input; inexact), which nothing reads. Every ARM eabihf target has these VFP
+    // instructions (the ABI passes floats in them).
+    unsafe {
+        core::arch::asm!(
+            "vmov {saved}, s0",
+            "vmov s0, {x}",
+            "vsqrt.f32 s0, s0",
+            "vmov {root}, s0",
+            "vmov s0, {saved}",
+            x = in(reg) x.to_bits(),
+            root = lateout(reg) root,
+            saved = out(reg) _,
+            options(pure, nomem, nostack),
+        );
     }
-    let e = (bits >> 23) as i32 - 127;
-    let odd = (e & 1) as u32;
-    // x = z 2^(e - odd) with z in [1, 4), so sqrt(x) = sqrt(z) 2^((e - odd) / 2), sqrt(z) in [1, 2).
-    let z = f32::from_bits((bits & FRACTION) | ((127 + odd) << 23));
-    // Within 4% by halving the exponent in the bits (the constant is tuned on [1, 4) for the fewest
-    // corrections below), then two Newton steps: within 4 units of the significand's last place.
-    let mut y = f32::from_bits((z.to_bits() >> 1) + 0x1fbb_a000);
-    y = 0.5 * (y + z / y);
-    y = 0.5 * (y + z / y);
-    // The root's significand is round(sqrt(n)) for the integer n = z 2^46; q, y's significand (an
-    // integer below 2^25), estimates it within 4, so r = n - q^2 is below 2^28 in magnitude and its low 32
-    // bits are all of it.
-    let mut q = (y * 8_388_608.0) as u32;
-    let mut r = (((bits & FRACTION) | ONE) << (23 + odd)).wrapping_sub(q.wrapping_mul(q)) as i32;
-    // q = round(sqrt(n)) exactly when q^2 - q < n <= q^2 + q (n is an integer, so never a tie).
-    while r > q as i32 {
-        r -= 2 * q as i32 + 1;
-        q += 1;
-    }
-    while r <= -(q as i32) {
-        q -= 1;
-        r += 2 * q as i32 + 1;
-    }
-    // q in [2^23, 2^24) (sqrt(n) < 2^24 - 1/2): its leading bit adds the 1 taken off the exponent.
-    f32::from_bits(((((e - odd as i32) / 2 + 126) as u32) << 23) + q)
+    f32::from_bits(root)
 }
 
 #[inline(always)]
@@ -125,65 +113,5 @@ impl Atan2 for f64 {
     #[inline(always)]
     fn atan2(y: f64, x: f64) -> f64 {
         libm::atan2(y, x)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn check(bits: u32) {
-        let x = f32::from_bits(bits);
-        let (got, want) = (sqrtf_by_division(x), libm::sqrtf(x));
-        assert!(
-            got.to_bits() == want.to_bits() || (got.is_nan() && want.is_nan()),
-            "sqrt({x:e}) (bits {bits:#010x}): {got:e}, libm {want:e}"
-        );
-    }
-
-    /// Equal to libm's (correctly rounded) square root over six whole binades, three of each exponent
-    /// parity (`[1, 4)`, the lowest normals, the highest), every 97th input elsewhere, and the specials.
-    #[test]
-    fn sqrt_by_division_equals_libm() {
-        for start in [0x3f80_0000u32, 0x0080_0000, 0x7e80_0000] {
-            for bits in start..start + 0x0100_0000 {
-                check(bits);
-            }
-        }
-        for bits in (0..=u32::MAX).step_by(97) {
-            check(bits);
-        }
-        for x in [
-            0.0f32,
-            -0.0,
-            f32::MIN_POSITIVE,
-            f32::MIN_POSITIVE.next_down(),
-            1e-45,
-            -1e-45,
-            -1.0,
-            -f32::MIN_POSITIVE,
-            f32::MAX,
-            f32::INFINITY,
-            f32::NEG_INFINITY,
-            f32::NAN,
-            -f32::NAN,
-            1.0,
-            4.0,
-            2.0,
-            0.25,
-        ] {
-            check(x.to_bits());
-            check(x.next_up().to_bits());
-            check(x.next_down().to_bits());
-        }
-    }
-
-    /// All 2^32 inputs (a few minutes: `cargo test --release -p snell-core -- --ignored sqrt`).
-    #[test]
-    #[ignore]
-    fn sqrt_by_division_equals_libm_everywhere() {
-        for bits in 0..=u32::MAX {
-            check(bits);
-        }
     }
 }
