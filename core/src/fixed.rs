@@ -511,6 +511,10 @@ impl Real for Fixed {
     fn to_f64(self) -> f64 {
         self.0.to_num::<f64>()
     }
+    #[inline(always)]
+    fn to_bit_pattern(self) -> u64 {
+        u64::from(self.to_bits() as u32)
+    }
     #[inline]
     fn to_f32(self) -> f32 {
         self.0.to_num::<f32>()

@@ -109,6 +109,10 @@ pub trait Real:
     fn to_f64(self) -> f64;
     /// Converts to `f32`.
     fn to_f32(self) -> f32;
+    /// The value's own bit pattern in the low `size_of::<Self>()` bytes (`f32::to_bits`, the Q16.16
+    /// integer, `f64::to_bits`): what a checksum of computed values hashes, without a conversion that
+    /// costs software on a device.
+    fn to_bit_pattern(self) -> u64;
     /// A display's 16-bit linear quantisation: `self` clamped to `[0, 1]` (NaN to 0), times 65535, rounded
     /// to nearest, all in `f32` as the default computes it (`(v * 65535.0 + 0.5) as u16` with
     /// `v = self.to_f32()`). Fixed point gets the same integers from its bits, without the soft-float
@@ -280,6 +284,10 @@ macro_rules! float_real {
             #[inline(always)]
             fn to_f32(self) -> f32 {
                 self as f32
+            }
+            #[inline(always)]
+            fn to_bit_pattern(self) -> u64 {
+                self.to_bits() as u64
             }
             #[inline(always)]
             fn from_u32(v: u32) -> Self {

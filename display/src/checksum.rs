@@ -155,9 +155,10 @@ where
     }
 }
 
-/// A [`PixelSink`] that hashes the linear radiance of every pixel, bit for bit (each channel's
-/// `to_f64()` bits, little-endian, in the order the spans arrive), then passes the span on to `inner`.
-/// Two renders with the same hash computed the same numbers, whatever the target.
+/// A [`PixelSink`] that hashes the linear radiance of every pixel, bit for bit (each channel's own bit
+/// pattern, [`Real::to_bit_pattern`], little-endian, 4 bytes for `f32` and fixed point and 8 for `f64`, in
+/// the order the spans arrive), then passes the span on to `inner`. Two renders of one numeric type with
+/// the same hash computed the same numbers, whatever the target.
 #[derive(Debug)]
 pub struct RadianceChecksum<S> {
     inner: S,
@@ -188,9 +189,10 @@ impl<R: Real, S: PixelSink<R>> PixelSink<R> for RadianceChecksum<S> {
     type Error = S::Error;
 
     fn write_span(&mut self, x0: u32, y: u32, pixels: &[Rgb<R>]) -> Result<(), S::Error> {
+        let width = core::mem::size_of::<R>().min(8);
         for p in pixels {
             for v in [p.r, p.g, p.b] {
-                self.hash.write(&v.to_f64().to_bits().to_le_bytes());
+                self.hash.write(&v.to_bit_pattern().to_le_bytes()[..width]);
             }
         }
         self.inner.write_span(x0, y, pixels)
@@ -213,6 +215,50 @@ mod tests {
         h.write(&[0x00, 0xf8, 0x01, 0x00]);
         assert_eq!(d.checksum(), h.finish());
         assert!(d.is_complete());
+    }
+
+    /// A sink that keeps nothing.
+    struct Discard;
+    impl<R> PixelSink<R> for Discard {
+        type Error = ();
+        fn write_span(&mut self, _: u32, _: u32, _: &[Rgb<R>]) -> Result<(), ()> {
+            Ok(())
+        }
+    }
+
+    /// Each channel's own bit pattern, little-endian: 4 bytes in `f32` and fixed point, 8 in `f64`.
+    #[test]
+    fn radiance_hashes_each_types_own_bits() {
+        fn hash<R: Real>(c: Rgb<R>) -> u32 {
+            let mut sink = RadianceChecksum::new(Discard);
+            sink.write_span(0, 0, &[c]).unwrap();
+            sink.checksum()
+        }
+        let mut want = Fnv1a::new();
+        for v in [0.25f32, 1.0, 3.5] {
+            want.write(&v.to_bits().to_le_bytes());
+        }
+        assert_eq!(hash(Rgb::new(0.25f32, 1.0, 3.5)), want.finish());
+        let mut want = Fnv1a::new();
+        for v in [0.25f64, 1.0, 3.5] {
+            want.write(&v.to_bits().to_le_bytes());
+        }
+        assert_eq!(hash(Rgb::new(0.25f64, 1.0, 3.5)), want.finish());
+        let c = Rgb::new(
+            snell_core::Fixed::from_f64(0.25),
+            snell_core::Fixed::ONE,
+            snell_core::Fixed::from_bits(-1),
+        );
+        let mut want = Fnv1a::new();
+        for bits in [0x4000i32, 0x1_0000, -1] {
+            want.write(&bits.to_le_bytes());
+        }
+        assert_eq!(hash(c), want.finish());
+        // One bit apart, two hashes.
+        assert_ne!(
+            hash(Rgb::new(0.25f32, 1.0, 3.5)),
+            hash(Rgb::new(0.25f32.next_up(), 1.0, 3.5))
+        );
     }
 
     #[test]

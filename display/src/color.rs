@@ -127,6 +127,39 @@ const fn depth_thresholds<const N: usize>() -> [u16; N] {
 const RGB565_THRESHOLDS_5: [u16; 31] = depth_thresholds();
 #[cfg(feature = "rgb565")]
 const RGB565_THRESHOLDS_6: [u16; 63] = depth_thresholds();
+#[cfg(feature = "rgb565")]
+const RGB565_STARTS_5: [u8; 256] = bucket_starts(&RGB565_THRESHOLDS_5);
+#[cfg(feature = "rgb565")]
+const RGB565_STARTS_6: [u8; 256] = bucket_starts(&RGB565_THRESHOLDS_6);
+
+/// For the sorted thresholds `t`, `starts[b]` is how many are at most `b * 256`, the first value of the
+/// `b`-th bucket of 256 linear values: a value's count starts there and steps over the few thresholds
+/// inside its bucket (at most 3, in the darkest bucket of the 6-bit channel; usually none).
+#[cfg(feature = "rgb565")]
+const fn bucket_starts<const N: usize>(t: &[u16; N]) -> [u8; 256] {
+    let mut starts = [0u8; 256];
+    let mut b = 0;
+    while b < 256 {
+        let mut k = 0;
+        while k < N && t[k] as u32 <= (b as u32) << 8 {
+            k += 1;
+        }
+        starts[b] = k as u8;
+        b += 1;
+    }
+    starts
+}
+
+/// How many of the sorted thresholds `t` are at most `v`, from `v`'s bucket start ([`bucket_starts`]).
+#[cfg(feature = "rgb565")]
+#[inline(always)]
+fn thresholds_at_most<const N: usize>(t: &[u16; N], starts: &[u8; 256], v: u16) -> u8 {
+    let mut k = starts[usize::from(v >> 8)] as usize;
+    while k < N && t[k] <= v {
+        k += 1;
+    }
+    k as u8
+}
 
 /// The 8x8 Bayer matrix (recursive index matrix), values `0..64`.
 #[cfg(feature = "mono")]
@@ -182,12 +215,12 @@ impl DisplayColor for Rgb565 {
     type Encoded = Rgb565;
     #[inline]
     fn encode(c: LinearRgb16) -> Rgb565 {
-        // `Rgb888::new(srgb8(c.r), srgb8(c.g), srgb8(c.b)).into()`, by tables of the channels' depths.
-        let channel = |t: &[u16], v: u16| t.partition_point(|&t| t <= v) as u8;
+        // `Rgb888::new(srgb8(c.r), srgb8(c.g), srgb8(c.b)).into()`, by tables of the channels' depths,
+        // indexed by each value's top byte.
         Rgb565::new(
-            channel(&RGB565_THRESHOLDS_5, c.r),
-            channel(&RGB565_THRESHOLDS_6, c.g),
-            channel(&RGB565_THRESHOLDS_5, c.b),
+            thresholds_at_most(&RGB565_THRESHOLDS_5, &RGB565_STARTS_5, c.r),
+            thresholds_at_most(&RGB565_THRESHOLDS_6, &RGB565_STARTS_6, c.g),
+            thresholds_at_most(&RGB565_THRESHOLDS_5, &RGB565_STARTS_5, c.b),
         )
     }
     #[inline]
@@ -316,6 +349,28 @@ mod tests {
                 (want.r(), want.g(), want.b()),
                 "linear {l}"
             );
+        }
+    }
+
+    /// The bucket starts leave at most 3 thresholds to step over, so the count is short everywhere.
+    #[cfg(feature = "rgb565")]
+    #[test]
+    fn rgb565_buckets_hold_few_thresholds() {
+        for (t, starts) in [
+            (&RGB565_THRESHOLDS_5[..], &RGB565_STARTS_5),
+            (&RGB565_THRESHOLDS_6[..], &RGB565_STARTS_6),
+        ] {
+            for b in 0..256u32 {
+                let inside = t
+                    .iter()
+                    .filter(|&&x| (b << 8 < x as u32) && (x as u32) < (b + 1) << 8)
+                    .count();
+                assert!(inside <= 3, "bucket {b}: {inside}");
+                assert_eq!(
+                    starts[b as usize] as usize,
+                    t.partition_point(|&x| x as u32 <= b << 8)
+                );
+            }
         }
     }
 
