@@ -28,13 +28,6 @@ pub struct LinearRgb16 {
     pub b: u16,
 }
 
-/// One linear channel to 16 bits: clamp to `[0, 1]` (NaN to 0), scale by 65535, round to nearest, as `f32`
-/// does it ([`Real::to_unorm16`]; fixed point gets the same integers without `f32`).
-#[inline]
-fn linear16<R: Real>(v: R) -> u16 {
-    v.to_unorm16()
-}
-
 impl LinearRgb16 {
     /// Quantises linear radiance.
     ///
@@ -48,9 +41,9 @@ impl LinearRgb16 {
     #[inline]
     pub fn from_rgb<R: Real>(c: Rgb<R>) -> Self {
         Self {
-            r: linear16(c.r),
-            g: linear16(c.g),
-            b: linear16(c.b),
+            r: c.r.to_unorm16(),
+            g: c.g.to_unorm16(),
+            b: c.b.to_unorm16(),
         }
     }
 
