@@ -23,10 +23,9 @@ const BINS: usize = 12;
 /// `count` primitives at `indices[start..start + count]`. 32 bytes in `f32` and fixed point.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct BvhNode<R> {
-    /// Minimum corner of the bounds.
-    pub min: Vec3<R>,
-    /// Maximum corner of the bounds.
-    pub max: Vec3<R>,
+    /// Minimum corner of the bounds, then the maximum corner (an array, so that a box test picks the
+    /// near corner of each axis by the ray's direction, not by comparing).
+    pub bounds: [Vec3<R>; 2],
     /// First child, or first primitive index.
     pub start: u32,
     /// Number of primitives; 0 for an interior node.
@@ -164,8 +163,7 @@ impl<'a, R: Real> Bvh<'a, R> {
             top = 1;
         } else {
             nodes[0] = BvhNode {
-                min: Vec3::ZERO,
-                max: Vec3::ZERO,
+                bounds: [Vec3::ZERO; 2],
                 start: 0,
                 count: 0,
             };
@@ -187,8 +185,7 @@ impl<'a, R: Real> Bvh<'a, R> {
             let extent = cbounds.max[axis] - cbounds.min[axis];
             let make_leaf = |nodes: &mut [BvhNode<R>]| {
                 nodes[node as usize] = BvhNode {
-                    min: bounds.min,
-                    max: bounds.max,
+                    bounds: [bounds.min, bounds.max],
                     start,
                     count: count as u32,
                 };
@@ -261,8 +258,7 @@ impl<'a, R: Real> Bvh<'a, R> {
             let left = used as u32;
             used += 2;
             nodes[node as usize] = BvhNode {
-                min: bounds.min,
-                max: bounds.max,
+                bounds: [bounds.min, bounds.max],
                 start: left,
                 count: 0,
             };
@@ -324,8 +320,8 @@ impl<'a, R: Real> Bvh<'a, R> {
         if self.bounded == 0 {
             return done(best);
         }
-        let inv = Vec3::new(ray.d.x.recip(), ray.d.y.recip(), ray.d.z.recip());
-        if slab_entry(&self.nodes[0], ray, inv, t_max).is_none() {
+        let slab_ray = SlabRay::new(ray);
+        if slab_entry(&self.nodes[0], &slab_ray, t_max).is_none() {
             return done(best);
         }
         let mut stack = [(0u32, R::ZERO); MAX_DEPTH + 2];
@@ -346,8 +342,8 @@ impl<'a, R: Real> Bvh<'a, R> {
                 }
             } else {
                 let (a, b) = (n.start, n.start + 1);
-                let ta = slab_entry(&self.nodes[a as usize], ray, inv, t_max);
-                let tb = slab_entry(&self.nodes[b as usize], ray, inv, t_max);
+                let ta = slab_entry(&self.nodes[a as usize], &slab_ray, t_max);
+                let tb = slab_entry(&self.nodes[b as usize], &slab_ray, t_max);
                 match (ta, tb) {
                     (Some(ta), Some(tb)) => {
                         let (near, far, tfar) = if tb < ta { (b, a, ta) } else { (a, b, tb) };
@@ -399,13 +395,13 @@ impl<'a, R: Real> Bvh<'a, R> {
         if self.bounded == 0 {
             return None;
         }
-        let inv = Vec3::new(ray.d.x.recip(), ray.d.y.recip(), ray.d.z.recip());
+        let slab_ray = SlabRay::new(ray);
         let mut stack = [0u32; MAX_DEPTH + 2];
         let mut top = 0usize;
         let mut node = 0usize;
         loop {
             let n = &self.nodes[node];
-            if slab(n, ray, inv, t_max) {
+            if slab_entry(n, &slab_ray, t_max).is_some() {
                 if n.count > 0 {
                     let (s, c) = (n.start as usize, n.count as usize);
                     for &i in &self.indices[s..s + c] {
@@ -429,19 +425,50 @@ impl<'a, R: Real> Bvh<'a, R> {
     }
 }
 
+/// What every box test of one query shares (pbrt-v4's `invDir` and `dirIsNeg`): the origin, the
+/// reciprocal direction, and for each axis which corner of a box the ray meets first.
+struct SlabRay<R> {
+    o: Vec3<R>,
+    inv: Vec3<R>,
+    /// [`Real::far_recip`] of `inv`.
+    inv_far: Vec3<R>,
+    /// 1 where the reciprocal direction is negative (the maximum corner is the near one), else 0.
+    near: [usize; 3],
+}
+
+impl<R: Real> SlabRay<R> {
+    #[inline(always)]
+    fn new(ray: &Ray<R>) -> Self {
+        let inv = Vec3::new(ray.d.x.recip(), ray.d.y.recip(), ray.d.z.recip());
+        // A zero component of a float direction has an infinite reciprocal of its sign, so `-0.0` picks
+        // the maximum corner as it would for any negative direction.
+        let near = |c: R| usize::from(c < R::ZERO);
+        Self {
+            o: ray.o,
+            near: [near(inv.x), near(inv.y), near(inv.z)],
+            inv_far: Vec3::new(
+                R::far_recip(inv.x),
+                R::far_recip(inv.y),
+                R::far_recip(inv.z),
+            ),
+            inv,
+        }
+    }
+}
+
 /// The distance at which the ray enters the node's box (0 if it starts inside), or `None` if it misses
-/// the box before `t_max`; conservative like [`slab`].
+/// the box before `t_max`. Conservative: the far distance of each axis is widened
+/// ([`Real::far_recip`], [`Real::widen_far`]), so rounding can never make a ray miss a box that contains its hit. The near
+/// corner comes from the direction's sign, so each axis's near distance is at most its far one (a
+/// product by a reciprocal of fixed sign is monotone, saturating or not); an axis the ray is parallel to
+/// gives an infinite distance of each sign, or NaN on a face, and NaN drops out of the comparisons.
 #[inline(always)]
-fn slab_entry<R: Real>(n: &BvhNode<R>, ray: &Ray<R>, inv: Vec3<R>, t_max: R) -> Option<R> {
+fn slab_entry<R: Real>(n: &BvhNode<R>, r: &SlabRay<R>, t_max: R) -> Option<R> {
     let mut t0 = R::ZERO;
     let mut t1 = t_max;
     for a in 0..3 {
-        let mut near = (n.min[a] - ray.o[a]) * inv[a];
-        let mut far = (n.max[a] - ray.o[a]) * inv[a];
-        if near > far {
-            core::mem::swap(&mut near, &mut far);
-        }
-        far = far + R::rounding_error(6, far.abs());
+        let near = (n.bounds[r.near[a]][a] - r.o[a]) * r.inv[a];
+        let far = R::widen_far((n.bounds[1 - r.near[a]][a] - r.o[a]) * r.inv_far[a]);
         if near > t0 {
             t0 = near;
         }
@@ -453,32 +480,6 @@ fn slab_entry<R: Real>(n: &BvhNode<R>, ray: &Ray<R>, inv: Vec3<R>, t_max: R) -> 
         }
     }
     Some(t0)
-}
-
-/// Ray-box slab test, conservative: the far distance is widened by `2 gamma(3)` (pbrt-v4) so rounding can
-/// never make a ray miss a box that contains its hit. NaN from `0 * inf` drops out of the comparisons.
-#[inline(always)]
-fn slab<R: Real>(n: &BvhNode<R>, ray: &Ray<R>, inv: Vec3<R>, t_max: R) -> bool {
-    let mut t0 = R::ZERO;
-    let mut t1 = t_max;
-    for a in 0..3 {
-        let mut near = (n.min[a] - ray.o[a]) * inv[a];
-        let mut far = (n.max[a] - ray.o[a]) * inv[a];
-        if near > far {
-            core::mem::swap(&mut near, &mut far);
-        }
-        far = far + R::rounding_error(6, far.abs());
-        if near > t0 {
-            t0 = near;
-        }
-        if far < t1 {
-            t1 = far;
-        }
-        if t0 > t1 {
-            return false;
-        }
-    }
-    true
 }
 
 #[cfg(test)]
@@ -559,6 +560,99 @@ mod tests {
                     "seed {seed}"
                 );
             }
+        }
+    }
+
+    /// A box the exact ray just grazes, at a corner where it leaves one axis's slab at about the
+    /// distance it enters another's, is never missed: for a random ray (origin and direction in `R`), a
+    /// point `t1` along it is computed in `f64` and the box's faces are rounded outwards from it, so
+    /// that the exact ray leaves the slab of axis `a` no earlier than `t1` and enters that of axis `b`
+    /// no later, and meets the box there. Rounding in `R` would miss about half of these boxes without
+    /// the far distance's widening. (`f64` runs the same code as `f32`, and its point would need more
+    /// precision than `f64` to be exact.)
+    fn grazing_boxes<R: Real>(seed: u64) {
+        let mut rng = Rng(seed);
+        let up = |x: f64| {
+            let r = R::from_f64(x);
+            if r.to_f64() < x {
+                r.next_up()
+            } else {
+                r
+            }
+        };
+        let down = |x: f64| {
+            let r = R::from_f64(x);
+            if r.to_f64() > x {
+                r.next_down()
+            } else {
+                r
+            }
+        };
+        for case in 0..20_000 {
+            let o = Vec3::new(
+                R::from_f64(rng.range(-20., 20.)),
+                R::from_f64(rng.range(-20., 20.)),
+                R::from_f64(rng.range(-20., 20.)),
+            );
+            let Some(d) = Vec3::new(rng.range(-1., 1.), rng.range(-1., 1.), rng.range(-1., 1.))
+                .try_normalize()
+            else {
+                continue;
+            };
+            let d = Vec3::new(R::from_f64(d.x), R::from_f64(d.y), R::from_f64(d.z));
+            let (a, b) = (
+                (case % 3) as usize,
+                ((case + 1 + case / 3 % 2) % 3) as usize,
+            );
+            if d[a].to_f64().abs() < 0.05 || d[b].to_f64().abs() < 0.05 {
+                continue;
+            }
+            // t1 of 6 fractional bits keeps o + t1 d exact in f64 for f32 and Q16.16 inputs.
+            let t1 = (rng.range(0.5, 20.) * 64.0).floor() / 64.0;
+            let p = |k: usize| o[k].to_f64() + t1 * d[k].to_f64();
+            let mut min = [R::ZERO; 3];
+            let mut max = [R::ZERO; 3];
+            for k in 0..3 {
+                // Wide on every side but the two grazing faces.
+                min[k] = down(p(k) - 5.0);
+                max[k] = up(p(k) + 5.0);
+            }
+            // The ray leaves axis a's slab at its far face, no earlier than t1...
+            if d[a] > R::ZERO {
+                max[a] = up(p(a));
+            } else {
+                min[a] = down(p(a));
+            }
+            // ... and enters axis b's slab at its near face, no later than t1.
+            if d[b] > R::ZERO {
+                min[b] = down(p(b));
+            } else {
+                max[b] = up(p(b));
+            }
+            let (min, max) = (
+                Vec3::new(min[0], min[1], min[2]),
+                Vec3::new(max[0], max[1], max[2]),
+            );
+            let node = BvhNode {
+                bounds: [min, max],
+                start: 0,
+                count: 1,
+            };
+            let ray = Ray::new(o, d);
+            let entry = slab_entry(&node, &SlabRay::new(&ray), R::INFINITY);
+            assert!(
+                entry.is_some(),
+                "seed {seed} case {case}: {} missed the box {min:?}..{max:?} at t = {t1}",
+                R::NAME
+            );
+        }
+    }
+
+    #[test]
+    fn grazing_boxes_are_never_missed() {
+        for seed in 0..4 {
+            grazing_boxes::<f32>(seed);
+            grazing_boxes::<crate::Fixed>(seed);
         }
     }
 

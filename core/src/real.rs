@@ -218,6 +218,25 @@ pub trait Real:
     /// For floats this is pbrt's `gamma(n) * magnitude` with `gamma(n) = n u / (1 - n u)` and `u` the unit
     /// roundoff (half an ULP of 1). Shapes build their hit-point error bounds from it.
     fn rounding_error(n: u32, magnitude: Self) -> Self;
+    /// The reciprocal a slab test multiplies its far distances by, from the ray's reciprocal direction
+    /// `inv`: with [`Real::widen_far`] applied to the product, it makes the far distance an upper bound
+    /// on the exact one, so that rounding can never make a ray miss a box it meets.
+    ///
+    /// The default is `inv` itself, and [`Real::widen_far`] then adds the error bound; floats, whose
+    /// errors are relative, widen the reciprocal once per ray instead and leave the product as it is.
+    #[inline(always)]
+    fn far_recip(inv: Self) -> Self {
+        inv
+    }
+    /// Widens `t = (corner - origin) * `[`Real::far_recip`]`(inv)`, the far distance of one axis of a
+    /// slab test, to an upper bound on its exact value when it is non-negative (a negative one may come
+    /// back as any negative value: its sign is exact, and a box behind the ray is missed either way).
+    ///
+    /// The default adds [`Real::rounding_error`]`(6, |t|)` (pbrt-v4's `2 gamma(3)`); floats return `t`.
+    #[inline(always)]
+    fn widen_far(t: Self) -> Self {
+        t + Self::rounding_error(6, t.abs())
+    }
     /// How this type's arithmetic rounds, for error analyses that carry their inputs' errors themselves
     /// and are evaluated in `f64` (the cone's root bounds); see [`RoundOff`].
     const ROUND_OFF: RoundOff;
@@ -356,6 +375,17 @@ macro_rules! float_real {
             fn rounding_error(n: u32, magnitude: Self) -> Self {
                 let nu = n as $t * (<$t>::EPSILON * 0.5);
                 nu / (1.0 - nu) * magnitude
+            }
+            #[inline(always)]
+            fn far_recip(inv: Self) -> Self {
+                // The far distance is then rounded four times (the reciprocal, this product, the
+                // difference, the last product), each by at most u = EPSILON / 2, so it is at least
+                // exact (1 + 8u) (1 - u)^4 > exact: 1 + 4 EPSILON = 1 + 8u is exact in this type.
+                inv * (1.0 + 4.0 * <$t>::EPSILON)
+            }
+            #[inline(always)]
+            fn widen_far(t: Self) -> Self {
+                t
             }
         }
     };
