@@ -1,6 +1,6 @@
 //! A bounding volume hierarchy built into storage the caller lends.
 //!
-//! Binned surface-area-heuristic build (pbrt-v4 `BVHAggregate`, 12 bins), iterative with a fixed work
+//! Binned surface-area-heuristic build (pbrt-v4 `BVHAggregate`, 12 bins on each axis), iterative with a fixed work
 //! stack, into a node slice of `2n - 1` entries and an index slice of `n` entries. Unbounded shapes (planes)
 //! are kept after the bounded ones and tested by every query. Traversal is iterative with a fixed stack,
 //! nearest-hit for camera and secondary rays, any-hit with early exit for shadow rays.
@@ -181,8 +181,6 @@ impl<'a, R: Real> Bvh<'a, R> {
                 cbounds.grow_point(centroid(&b));
             }
             let count = e - s;
-            let axis = (cbounds.max - cbounds.min).max_axis();
-            let extent = cbounds.max[axis] - cbounds.min[axis];
             let make_leaf = |nodes: &mut [BvhNode<R>]| {
                 nodes[node as usize] = BvhNode {
                     bounds: [bounds.min, bounds.max],
@@ -190,48 +188,55 @@ impl<'a, R: Real> Bvh<'a, R> {
                     count: count as u32,
                 };
             };
-            if count <= LEAF_SIZE || depth as usize >= MAX_DEPTH || !(extent > R::ZERO) {
+            let spread = cbounds.max - cbounds.min;
+            if count <= LEAF_SIZE || depth as usize >= MAX_DEPTH || !(spread.max_elem() > R::ZERO) {
                 make_leaf(nodes);
                 continue;
             }
-            // Binned SAH along the widest centroid axis.
-            let bin_of = |c: R| -> usize {
-                let f = (c - cbounds.min[axis]) / extent * R::from_u32(BINS as u32);
+            // Binned SAH along each axis the centroids spread over; the cheapest split wins (the first
+            // axis on a tie).
+            let bin_of = |c: R, axis: usize| -> usize {
+                let f = (c - cbounds.min[axis]) / spread[axis] * R::from_u32(BINS as u32);
                 // `as` saturates and maps NaN to 0.
                 (f.to_f64() as usize).min(BINS - 1)
             };
-            let mut bin_count = [0usize; BINS];
-            let mut bin_bounds = [Aabb::empty(); BINS];
-            for &i in range.iter() {
-                let b = object_bounds(&objects[i as usize]);
-                let k = bin_of(centroid(&b)[axis]);
-                bin_count[k] += 1;
-                bin_bounds[k].grow(&b);
-            }
-            // Sweep: cost of splitting after bin k.
-            let mut left_area = [R::ZERO; BINS - 1];
-            let mut left_count = [0usize; BINS - 1];
-            let mut acc = Aabb::empty();
-            let mut cnt = 0usize;
-            for k in 0..BINS - 1 {
-                acc.grow(&bin_bounds[k]);
-                cnt += bin_count[k];
-                left_area[k] = acc.half_area();
-                left_count[k] = cnt;
-            }
-            let mut best = (R::INFINITY, 0usize);
-            let mut acc = Aabb::empty();
-            let mut cnt = 0usize;
-            for k in (0..BINS - 1).rev() {
-                acc.grow(&bin_bounds[k + 1]);
-                cnt += bin_count[k + 1];
-                if left_count[k] == 0 || cnt == 0 {
+            let mut best = (R::INFINITY, 0usize, 0usize);
+            for axis in 0..3 {
+                if !(spread[axis] > R::ZERO) {
                     continue;
                 }
-                let cost = R::from_u32(left_count[k] as u32) * left_area[k]
-                    + R::from_u32(cnt as u32) * acc.half_area();
-                if cost < best.0 {
-                    best = (cost, k);
+                let mut bin_count = [0usize; BINS];
+                let mut bin_bounds = [Aabb::empty(); BINS];
+                for &i in range.iter() {
+                    let b = object_bounds(&objects[i as usize]);
+                    let k = bin_of(centroid(&b)[axis], axis);
+                    bin_count[k] += 1;
+                    bin_bounds[k].grow(&b);
+                }
+                // Sweep: cost of splitting after bin k.
+                let mut left_area = [R::ZERO; BINS - 1];
+                let mut left_count = [0usize; BINS - 1];
+                let mut acc = Aabb::empty();
+                let mut cnt = 0usize;
+                for k in 0..BINS - 1 {
+                    acc.grow(&bin_bounds[k]);
+                    cnt += bin_count[k];
+                    left_area[k] = acc.half_area();
+                    left_count[k] = cnt;
+                }
+                let mut acc = Aabb::empty();
+                let mut cnt = 0usize;
+                for k in (0..BINS - 1).rev() {
+                    acc.grow(&bin_bounds[k + 1]);
+                    cnt += bin_count[k + 1];
+                    if left_count[k] == 0 || cnt == 0 {
+                        continue;
+                    }
+                    let cost = R::from_u32(left_count[k] as u32) * left_area[k]
+                        + R::from_u32(cnt as u32) * acc.half_area();
+                    if cost < best.0 {
+                        best = (cost, axis, k);
+                    }
                 }
             }
             // Leaf if splitting does not pay (traversal cost 1 against intersection cost 1 per primitive).
@@ -241,12 +246,13 @@ impl<'a, R: Real> Bvh<'a, R> {
                 make_leaf(nodes);
                 continue;
             }
-            // Partition the range: bins <= k to the left.
+            // Partition the range: bins <= k of the best axis to the left.
             let mut mid = 0usize;
             if best.0 < R::INFINITY {
+                let (_, axis, k) = best;
                 for j in 0..count {
                     let b = object_bounds(&objects[range[j] as usize]);
-                    if bin_of(centroid(&b)[axis]) <= best.1 {
+                    if bin_of(centroid(&b)[axis], axis) <= k {
                         range.swap(j, mid);
                         mid += 1;
                     }

@@ -268,8 +268,11 @@ impl<R: Real> Shape<R> {
         Ok(Shape::Triangle(t))
     }
 
-    /// A triangle with unit vertex normals `na, nb, nc` (any length but zero; normalised here), flipped if
-    /// need be to the side of the geometric normal.
+    /// A triangle with unit vertex normals `na, nb, nc` (any length but zero; normalised here). A hit's
+    /// shading normal is their interpolation, never flipped per hit: the caller puts them on the side of
+    /// the winding's normal `(b - a) x (c - a)`, as the NFF reader does for each polygon from the file's
+    /// values in `f64`. A per-hit test would decide the side of a normal that lies in the triangle's
+    /// plane by its rounding, differently in each numeric type.
     ///
     /// # Errors
     /// [`ShapeError::Degenerate`] for a zero-area triangle or a zero normal.
@@ -667,9 +670,8 @@ impl<R: Real> SmoothTriangle<R> {
         let (x, y) = h.uv;
         let w = R::ONE - x - y;
         let ns = self.normals[0] * w + self.normals[1] * x + self.normals[2] * y;
-        let ns = ns.try_normalize().unwrap_or(h.n);
-        // Keep the shading normal on the geometric normal's side so "facing" is decided consistently.
-        h.ns = if ns.dot(h.n) < R::ZERO { -ns } else { ns };
+        // As interpolated: the vertex normals are on the side the caller chose (`smooth_triangle`).
+        h.ns = ns.try_normalize().unwrap_or(h.n);
         Some(h)
     }
 }

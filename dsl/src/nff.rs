@@ -753,12 +753,38 @@ impl<'b, 's, R: Real> Builder<'b, 's, R> {
                 ));
             }
         };
+        // Which side of the polygon its vertex normals are on is decided here, once, from the file's
+        // values in f64: the winding's normal (Newell's, relative to the first vertex) against the sum
+        // of the unit vertex normals. A hit's shading normal is then their interpolation as it comes,
+        // never flipped per hit in `R`: where the file's normals lie in the polygon's plane (SPD
+        // teapot's flat fins, with components like 4.5e-17 across it), a per-hit test of the side would
+        // follow those components in f64 and their rounding to 0 in fixed point.
+        let mut first = [0f64; 3];
+        let mut prev = [0f64; 3];
+        let mut winding = [0f64; 3];
+        let mut normal_sum = [0f64; 3];
         for i in 0..n {
-            self.vertices[i] = vector::<R>(t.vec3()?)?;
+            let v = t.vec3()?;
+            let p = v.v;
+            self.vertices[i] = vector::<R>(v)?;
+            if i == 0 {
+                first = p;
+            } else {
+                newell_step(&mut winding, first, prev, p);
+            }
+            prev = p;
             if patch {
-                self.normals[i] = vector::<R>(t.vec3()?)?;
+                let nv = t.vec3()?;
+                let length = (nv.v[0] * nv.v[0] + nv.v[1] * nv.v[1] + nv.v[2] * nv.v[2]).sqrt();
+                if length > 0.0 && length.is_finite() {
+                    for (sum, c) in normal_sum.iter_mut().zip(nv.v) {
+                        *sum += c / length;
+                    }
+                }
+                self.normals[i] = vector::<R>(nv)?;
             }
         }
+        newell_step(&mut winding, first, prev, first);
         let material = self.material(keyword)?;
         let vertices = &self.vertices[..n];
         let normals = &mut self.normals[..if patch { n } else { 0 }];
@@ -766,6 +792,12 @@ impl<'b, 's, R: Real> Builder<'b, 's, R> {
         if let Some(face) = newell_normal(vertices).try_normalize() {
             for nv in normals.iter_mut() {
                 *nv = nv.try_normalize().unwrap_or(face);
+            }
+        }
+        let side: f64 = (0..3).map(|k| winding[k] * normal_sum[k]).sum();
+        if side < 0.0 {
+            for nv in normals.iter_mut() {
+                *nv = -*nv;
             }
         }
         let (objects, primitive_of) = (&mut self.objects, &mut self.primitive_of);
@@ -972,6 +1004,14 @@ fn material<'s, R: Real>(n: &FillNode<'s>) -> Checked<'s, Material<R>> {
     Ok(m)
 }
 
+/// One edge `a -> b` of Newell's normal in `f64`, relative to `o` (as [`newell_normal`]).
+fn newell_step(n: &mut [f64; 3], o: [f64; 3], a: [f64; 3], b: [f64; 3]) {
+    let a = [a[0] - o[0], a[1] - o[1], a[2] - o[2]];
+    let b = [b[0] - o[0], b[1] - o[1], b[2] - o[2]];
+    n[0] += (a[1] - b[1]) * (a[2] + b[2]);
+    n[1] += (a[2] - b[2]) * (a[0] + b[0]);
+    n[2] += (a[0] - b[0]) * (a[1] + b[1]);
+}
 #[cfg(test)]
 mod tests {
     use super::*;

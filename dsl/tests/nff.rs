@@ -847,3 +847,53 @@ fn large_files_parse_in_linear_time() {
         src.len() as f64 / 1e6 / secs
     );
 }
+
+/// The shading normal of a `pp` triangle hit at `(0.25, 0.25)` from above, in type `R`, as f64.
+fn patch_shading_normal<R: Real>(src: &str) -> [f64; 3] {
+    inspect::<R, _>(src, |p| {
+        let o = p.scene.objects;
+        assert!(matches!(o[0].shape, Shape::SmoothTriangle(_)), "{:?}", o[0]);
+        let r = |x: f64| R::from_f64(x);
+        let ray = snell_core::Ray::new(
+            Vec3::new(r(0.25), r(0.25), r(1.0)),
+            Vec3::new(r(0.0), r(0.0), r(-1.0)),
+        );
+        let h = o[0]
+            .shape
+            .intersect(&ray, R::INFINITY)
+            .expect("the ray hits the patch");
+        [h.ns.x.to_f64(), h.ns.y.to_f64(), h.ns.z.to_f64()]
+    })
+}
+
+#[test]
+fn patch_normals_take_the_windings_side_once_from_the_file() {
+    // Counter-clockwise (face +z) with every vertex normal towards -z: all three are flipped to +z.
+    let flipped = format!("{HEAD}pp 3\n0 0 0 0 0 -1\n1 0 0 0.6 0 -0.8\n0 1 0 0 0.6 -0.8\n");
+    for ns in [
+        patch_shading_normal::<f64>(&flipped),
+        patch_shading_normal::<f32>(&flipped),
+        patch_shading_normal::<snell_core::Fixed>(&flipped),
+    ] {
+        assert!(ns[2] > 0.9, "{ns:?}");
+    }
+    // Vertex normals in the triangle's plane, with z components far below fixed point's resolution and
+    // of both signs (SPD teapot's fins). Their sum (-2e-17) puts them on -z, so all are flipped, in
+    // every type alike. A side decided per hit would follow the interpolated z in f64 (-0.25e-17 at
+    // this point: flipped) and its rounding to 0 in fixed point (kept): opposite shading normals.
+    let in_plane = format!("{HEAD}pp 3\n0 0 0 1 0 1e-17\n1 0 0 0 1 -3e-17\n0 1 0 -1 -1 0\n");
+    let a = patch_shading_normal::<f64>(&in_plane);
+    let b = patch_shading_normal::<snell_core::Fixed>(&in_plane);
+    let c = patch_shading_normal::<f32>(&in_plane);
+    // Interpolated: -(0.5 (1, 0) + 0.25 (0, 1) + 0.25 (-1, -1) / sqrt 2), normalised.
+    let e = [-0.5 + 0.25 / 2f64.sqrt(), -0.25 + 0.25 / 2f64.sqrt()];
+    let l = (e[0] * e[0] + e[1] * e[1]).sqrt();
+    assert!(
+        (a[0] - e[0] / l).abs() < 1e-12 && (a[1] - e[1] / l).abs() < 1e-12 && a[2].abs() < 1e-15,
+        "{a:?}"
+    );
+    for other in [b, c] {
+        let d: f64 = (0..3).map(|k| (a[k] - other[k]).abs()).sum();
+        assert!(d < 1e-3, "f64 {a:?} against {other:?}");
+    }
+}
