@@ -200,19 +200,26 @@ impl<'a, R: Real> Bvh<'a, R> {
                 // `as` saturates and maps NaN to 0.
                 (f.to_f64() as usize).min(BINS - 1)
             };
+            // One pass over the range bins every axis.
+            let mut bin_count = [[0usize; BINS]; 3];
+            let mut bin_bounds = [[Aabb::empty(); BINS]; 3];
+            for &i in range.iter() {
+                let b = object_bounds(&objects[i as usize]);
+                let c = centroid(&b);
+                for axis in 0..3 {
+                    if spread[axis] > R::ZERO {
+                        let k = bin_of(c[axis], axis);
+                        bin_count[axis][k] += 1;
+                        bin_bounds[axis][k].grow(&b);
+                    }
+                }
+            }
             let mut best = (R::INFINITY, 0usize, 0usize);
             for axis in 0..3 {
                 if !(spread[axis] > R::ZERO) {
                     continue;
                 }
-                let mut bin_count = [0usize; BINS];
-                let mut bin_bounds = [Aabb::empty(); BINS];
-                for &i in range.iter() {
-                    let b = object_bounds(&objects[i as usize]);
-                    let k = bin_of(centroid(&b)[axis], axis);
-                    bin_count[k] += 1;
-                    bin_bounds[k].grow(&b);
-                }
+                let (bin_count, bin_bounds) = (&bin_count[axis], &bin_bounds[axis]);
                 // Sweep: cost of splitting after bin k.
                 let mut left_area = [R::ZERO; BINS - 1];
                 let mut left_count = [0usize; BINS - 1];
