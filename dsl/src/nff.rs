@@ -775,7 +775,7 @@ impl<'b, 's, R: Real> Builder<'b, 's, R> {
             prev = p;
             if patch {
                 let nv = t.vec3()?;
-                let length = (nv.v[0] * nv.v[0] + nv.v[1] * nv.v[1] + nv.v[2] * nv.v[2]).sqrt();
+                let length = libm::sqrt(nv.v[0] * nv.v[0] + nv.v[1] * nv.v[1] + nv.v[2] * nv.v[2]);
                 if length > 0.0 && length.is_finite() {
                     for (sum, c) in normal_sum.iter_mut().zip(nv.v) {
                         *sum += c / length;
