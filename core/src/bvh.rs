@@ -1,9 +1,9 @@
 //! A bounding volume hierarchy built into storage the caller lends.
 //!
-//! Binned surface-area-heuristic build (pbrt-v4 `BVHAggregate`, 12 bins on each axis), iterative with a fixed work
-//! stack, into a node slice of `2n - 1` entries and an index slice of `n` entries. Unbounded shapes (planes)
-//! are kept after the bounded ones and tested by every query. Traversal is iterative with a fixed stack,
-//! nearest-hit for camera and secondary rays, any-hit with early exit for shadow rays.
+//! Binned surface-area-heuristic build (pbrt-v4 `BVHAggregate`, 12 bins on each axis), iterative with a
+//! fixed work stack, into a node slice of `2n - 1` entries and an index slice of `n` entries. Unbounded
+//! shapes (planes) are kept after the bounded ones and tested by every query. Traversal is iterative with
+//! a fixed stack, nearest-hit for camera and secondary rays, any-hit with early exit for shadow rays.
 
 use crate::ray::Ray;
 use crate::real::Real;
@@ -470,8 +470,8 @@ impl<R: Real> SlabRay<R> {
 }
 
 /// The distance at which the ray enters the node's box (0 if it starts inside), or `None` if it misses
-/// the box before `t_max`. Conservative: the far distance of each axis is widened
-/// ([`Real::far_recip`], [`Real::widen_far`]), so rounding can never make a ray miss a box that contains its hit. The near
+/// the box before `t_max`. Conservative: the far distance of each axis is widened ([`Real::far_recip`],
+/// [`Real::widen_far`]), so rounding can never make a ray miss a box that contains its hit. The near
 /// corner comes from the direction's sign, so each axis's near distance is at most its far one (a
 /// product by a reciprocal of fixed sign is monotone, saturating or not); an axis the ray is parallel to
 /// gives an infinite distance of each sign, or NaN on a face, and NaN drops out of the comparisons.
@@ -580,9 +580,9 @@ mod tests {
     /// distance it enters another's, is never missed: for a random ray (origin and direction in `R`), a
     /// point `t1` along it is computed in `f64` and the box's faces are rounded outwards from it, so
     /// that the exact ray leaves the slab of axis `a` no earlier than `t1` and enters that of axis `b`
-    /// no later, and meets the box there. Rounding in `R` would miss about half of these boxes without
-    /// the far distance's widening. (`f64` runs the same code as `f32`, and its point would need more
-    /// precision than `f64` to be exact.)
+    /// no later, and meets the box there. Rounding in `R` misses some of these boxes without the far
+    /// distance's widening (either type's, checked by removing it). (`f64` runs the same code as `f32`,
+    /// and its point would need more precision than `f64` to be exact.)
     fn grazing_boxes<R: Real>(seed: u64) {
         let mut rng = Rng(seed);
         let up = |x: f64| {
