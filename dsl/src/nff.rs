@@ -767,13 +767,13 @@ impl<'b, 's, R: Real> Builder<'b, 's, R> {
             let v = t.vec3()?;
             let p = v.v;
             self.vertices[i] = vector::<R>(v)?;
-            if i == 0 {
-                first = p;
-            } else {
-                newell_step(&mut winding, first, prev, p);
-            }
-            prev = p;
             if patch {
+                if i == 0 {
+                    first = p;
+                } else {
+                    newell_step(&mut winding, first, prev, p);
+                }
+                prev = p;
                 let nv = t.vec3()?;
                 let length = libm::sqrt(nv.v[0] * nv.v[0] + nv.v[1] * nv.v[1] + nv.v[2] * nv.v[2]);
                 if length > 0.0 && length.is_finite() {
@@ -788,16 +788,18 @@ impl<'b, 's, R: Real> Builder<'b, 's, R> {
         let material = self.material(keyword)?;
         let vertices = &self.vertices[..n];
         let normals = &mut self.normals[..if patch { n } else { 0 }];
-        // A zero vertex normal has no direction to interpolate: it is replaced by the polygon's.
-        if let Some(face) = newell_normal(vertices).try_normalize() {
-            for nv in normals.iter_mut() {
-                *nv = nv.try_normalize().unwrap_or(face);
-            }
-        }
+        // Flipped before zero normals are filled in: the polygon's normal that replaces them is on the
+        // winding's side already.
         let side: f64 = (0..3).map(|k| winding[k] * normal_sum[k]).sum();
         if side < 0.0 {
             for nv in normals.iter_mut() {
                 *nv = -*nv;
+            }
+        }
+        // A zero vertex normal has no direction to interpolate: it is replaced by the polygon's.
+        if let Some(face) = newell_normal(vertices).try_normalize() {
+            for nv in normals.iter_mut() {
+                *nv = nv.try_normalize().unwrap_or(face);
             }
         }
         let (objects, primitive_of) = (&mut self.objects, &mut self.primitive_of);
@@ -1012,6 +1014,7 @@ fn newell_step(n: &mut [f64; 3], o: [f64; 3], a: [f64; 3], b: [f64; 3]) {
     n[1] += (a[2] - b[2]) * (a[0] + b[0]);
     n[2] += (a[0] - b[0]) * (a[1] + b[1]);
 }
+
 #[cfg(test)]
 mod tests {
     use super::*;

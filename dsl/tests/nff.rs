@@ -877,6 +877,16 @@ fn patch_normals_take_the_windings_side_once_from_the_file() {
     ] {
         assert!(ns[2] > 0.9, "{ns:?}");
     }
+    // The same with one zero vertex normal: it is replaced by the polygon's (+z), which is already on
+    // the winding's side, like the two flipped ones.
+    let with_zero = format!("{HEAD}pp 3\n0 0 0 0 0 0\n1 0 0 0.6 0 -0.8\n0 1 0 0 0.6 -0.8\n");
+    inspect::<f64, _>(&with_zero, |p| {
+        let Shape::SmoothTriangle(t) = p.scene.objects[0].shape else {
+            panic!("{:?}", p.scene.objects[0])
+        };
+        assert_eq!(t.normals[0], Vec3::new(0.0, 0.0, 1.0), "{:?}", t.normals);
+        assert!(t.normals.iter().all(|n| n.z > 0.7), "{:?}", t.normals);
+    });
     // Vertex normals in the triangle's plane, with z components far below fixed point's resolution and
     // of both signs (SPD teapot's fins). Their sum (-2e-17) puts them on -z, so all are flipped, in
     // every type alike. A side decided per hit would follow the interpolated z in f64 (-0.25e-17 at
