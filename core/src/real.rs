@@ -184,11 +184,12 @@ pub trait Real:
     fn representable(v: f64) -> bool {
         v.is_finite() && Self::from_f64(v).is_finite()
     }
-    /// True when `self` is at the edge of the range, where fixed-point arithmetic saturates (never for
-    /// finite floats).
+    /// True when `self` is at the edge of the range, where fixed-point arithmetic saturates. Never for
+    /// floats, which overflow to infinity instead ([`Real::is_finite`] tells that): so the renderer's
+    /// saturation counts cost floats nothing.
     #[inline(always)]
     fn is_saturated(self) -> bool {
-        !self.is_finite()
+        false
     }
     /// Largest integer not greater than `self`.
     fn floor(self) -> Self;

@@ -16,7 +16,8 @@ pub enum ErrorKind {
     UnsupportedVersion,
     /// A literal is NaN, infinite or too large for `f64` (`nan`, `inf`, `1e999`).
     NotFinite,
-    /// A literal is finite in `f64` but not in the scene's numeric type (`1e39` for `f32`).
+    /// A literal is finite in `f64` but outside the range the scene's numeric type traces in: `1e39` for
+    /// `f32`, and `1e19` too, whose square would overflow (see `docs/scene-language.md`, "Numbers").
     OutOfRange {
         /// The numeric type (`"f32"`).
         ty: &'static str,
@@ -221,7 +222,7 @@ impl fmt::Display for Message<'_> {
             ErrorKind::OutOfRange { ty } => {
                 write!(
                     f,
-                    "expected a number within the range of {ty}, found {found}"
+                    "expected a number within the range {ty} scenes may use, found {found}"
                 )
             }
             ErrorKind::IntegerRange { min, max } => {

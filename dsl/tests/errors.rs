@@ -263,7 +263,7 @@ fn out_of_range_for_f32() {
     let e = parse::<f32>(&src).unwrap_err();
     assert_eq!(
         e.report("t.snl", &src).to_string().lines().next().unwrap(),
-        "t.snl:3:20: error: expected a number within the range of f32, found `1e39`"
+        "t.snl:3:20: error: expected a number within the range f32 scenes may use, found `1e39`"
     );
     assert_eq!(e.kind, ErrorKind::OutOfRange { ty: "f32" });
     // Tiny but non-zero in f64, zero in f32.
@@ -349,7 +349,7 @@ fn cones_and_cylinders() {
     // Beyond sqrt(MAX / 16) the tracer's squares would overflow: refused at the number.
     assert_eq!(
         line3("cylinder { base 0 0 0 apex 1e300 0 0 radius 1 material m }"),
-        "t.snl:3:28: error: expected a number within the range of f64, found `1e300`"
+        "t.snl:3:28: error: expected a number within the range f64 scenes may use, found `1e300`"
     );
     // Fine: a pointed cone (apex_radius 0 by default), a cone pointing down, a cylinder.
     let s = parse::<f32>(&format!(

@@ -550,7 +550,7 @@ fn number_errors() {
     let src = format!("{HEAD}s 0 1e39 0 1\n");
     assert_eq!(
         nff_report_as::<f32>(&src).lines().next().unwrap(),
-        "t.nff:9:5: error: expected a number within the range of f32, found `1e39`"
+        "t.nff:9:5: error: expected a number within the range f32 scenes may use, found `1e39`"
     );
     assert!(parse_nff::<f64>(&src).is_ok());
 }
@@ -631,7 +631,7 @@ fn geometry_errors() {
     let src = format!("{HEAD}p 3\n0 0 0\n1e30 0 0\n0 1e30 0\n");
     assert_eq!(
         nff_report_as::<f32>(&src).lines().next().unwrap(),
-        "t.nff:11:1: error: expected a number within the range of f32, found `1e30`"
+        "t.nff:11:1: error: expected a number within the range f32 scenes may use, found `1e30`"
     );
     assert_eq!(parse_nff::<f64>(&src).unwrap().objects, 1);
 }
