@@ -7,7 +7,9 @@
 //!
 //! One-thread renders are timed twice: wall clock, and the CPU time of the rendering thread
 //! (`CLOCK_THREAD_CPUTIME_ID`), which other processes on a shared machine do not inflate (only
-//! their effect on caches and frequency remains). Each round also renders each scene on this thread
+//! their effect on caches and frequency remains, and on these machines it is large: a process sharing
+//! the core can slow a render by 40%, so the rounds of one run fall into a fast and a slow group). The
+//! table gives the median of the CPU times and, beside it, the fastest round. Each round also renders each scene on this thread
 //! with every shadow ray cast (no skipping of dark lights) and with every shadow ray searched in full (no
 //! shadow cache), for what each saves.
 //!
@@ -184,7 +186,7 @@ fn main() {
     }
     println!();
     println!(
-        "| peer | size | 1 thread, CPU time | 1 thread, wall (min-max) | target | met (CPU) | rays/pixel | 1 thread, pool | 2 threads | speed-up (median of rounds) |"
+        "| peer | size | 1 thread, CPU time: median (fastest) | 1 thread, wall (min-max) | target | met (CPU: median, fastest) | rays/pixel | 1 thread, pool | 2 threads | speed-up (median of rounds) |"
     );
     println!("|---|---|---:|---:|---:|---|---:|---:|---:|---:|");
     for (p, t) in PEERS.iter().zip(&mut times) {
@@ -193,19 +195,23 @@ fn main() {
             t.here.iter().copied().fold(0.0, f64::max),
         );
         let here = median(&mut t.here);
+        let cpu_min = t.cpu.iter().copied().fold(f64::INFINITY, f64::min);
         let cpu = median(&mut t.cpu);
+        let met = |ms: f64| if ms <= p.target_ms { "yes" } else { "no" };
         let rays = t.stats.total_rays() as f64 / t.stats.pixels.max(1) as f64;
         println!(
-            "| {} | {}x{} | {:.2} ms | {:.2} ms ({:.2}-{:.2}) | {:.1} ms | {} | {:.2} | {:.2} ms | {:.2} ms | {:.2}x |",
+            "| {} | {}x{} | {:.2} ms ({:.2} ms) | {:.2} ms ({:.2}-{:.2}) | {:.1} ms | {}, {} | {:.2} | {:.2} ms | {:.2} ms | {:.2}x |",
             p.name,
             p.width,
             p.height,
             cpu,
+            cpu_min,
             here,
             lo,
             hi,
             p.target_ms,
-            if cpu <= p.target_ms { "yes" } else { "no" },
+            met(cpu),
+            met(cpu_min),
             rays,
             median(&mut t.pool1),
             median(&mut t.pool2),
