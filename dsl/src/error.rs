@@ -146,9 +146,16 @@ pub struct ParseError<'src> {
     pub found: &'src str,
 }
 
-/// Writes a token for a message: `` `token` ``, or `end of input`; control characters are escaped and
-/// only the first line of a multi-line token is shown.
+/// Writes a token for a message: `` `token` ``, or `end of input`; control characters are escaped, only
+/// the first line of a multi-line token is shown, and only its first [`FOUND_CHARS`] characters.
 struct Found<'a>(&'a str);
+
+/// The most characters of an offending token a message shows (a hostile file can hold a word of
+/// megabytes).
+const FOUND_CHARS: usize = 40;
+
+/// The most characters of the source line a [`Report`] shows, in a window around the column.
+const LINE_CHARS: usize = 100;
 
 impl fmt::Display for Found<'_> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -157,14 +164,16 @@ impl fmt::Display for Found<'_> {
         }
         let first = self.0.split('\n').next().unwrap_or("").trim_end();
         f.write_str("`")?;
-        for c in first.chars() {
+        let mut shown = 0;
+        for c in first.chars().take(FOUND_CHARS) {
             if c.is_control() {
                 write!(f, "{}", c.escape_default())?;
             } else {
                 write!(f, "{c}")?;
             }
+            shown += c.len_utf8();
         }
-        if first.len() < self.0.trim_end().len() {
+        if shown < self.0.trim_end().len() {
             f.write_str(" ...")?;
         }
         f.write_str("`")
@@ -369,7 +378,9 @@ impl core::error::Error for ParseError<'_> {}
 
 /// A [`ParseError`] printed as `FILE:LINE:COL: error: MESSAGE`, then the source line, then a caret under
 /// the column, each line ending in `\n`. Tabs before the column are repeated in the caret line so the
-/// caret lines up whatever the tab width; other characters count as one column each.
+/// caret lines up whatever the tab width; other characters count as one column each. A line longer than
+/// [`LINE_CHARS`] characters is shown as a window of that many around the column, `...` marking what is
+/// cut off.
 #[derive(Clone, Copy, Debug)]
 pub struct Report<'a> {
     error: &'a ParseError<'a>,
@@ -387,7 +398,18 @@ impl fmt::Display for Report<'_> {
             .nth(e.line.saturating_sub(1))
             .unwrap_or("");
         let line = line.strip_suffix('\r').unwrap_or(line);
-        for c in line.chars() {
+        // The window of at most LINE_CHARS characters shown: the whole line when it fits, else one
+        // that puts the column about a third of the way in.
+        let (len, col) = (line.chars().count(), e.column.saturating_sub(1));
+        let start = if len <= LINE_CHARS {
+            0
+        } else {
+            col.saturating_sub(LINE_CHARS / 3).min(len - LINE_CHARS)
+        };
+        let end = (start + LINE_CHARS).min(len);
+        let cut = if start > 0 { "... " } else { "" };
+        f.write_str(cut)?;
+        for c in line.chars().skip(start).take(end - start) {
             // Keep the terminal sane: show control characters (other than tabs) as a replacement sign.
             if c.is_control() && c != '\t' {
                 f.write_str("\u{fffd}")?;
@@ -395,8 +417,9 @@ impl fmt::Display for Report<'_> {
                 write!(f, "{c}")?;
             }
         }
-        f.write_str("\n")?;
-        for c in line.chars().take(e.column.saturating_sub(1)) {
+        f.write_str(if end < len { " ...\n" } else { "\n" })?;
+        f.write_str(&"    "[..cut.len()])?;
+        for c in line.chars().skip(start).take(col.saturating_sub(start)) {
             f.write_str(if c == '\t' { "\t" } else { " " })?;
         }
         f.write_str("^\n")

@@ -23,6 +23,57 @@ fn syntax_error_with_report() {
 }
 
 #[test]
+fn long_lines_and_tokens_are_shown_in_part() {
+    // A hostile file's line or word can be megabytes long: the report shows a window of the line
+    // around the column and the first characters of the token, not the whole of either.
+    let word = "a".repeat(100_000);
+    let src = format!("{H}sphere {{ center 0 0 0 radius 1 material {word} }}\n");
+    let r = report(&src);
+    assert!(r.len() < 400, "{} bytes", r.len());
+    let lines: Vec<&str> = r.lines().collect();
+    assert_eq!(
+        lines[0],
+        format!(
+            "t.snl:3:41: error: unknown material `{} ...` (materials must be defined before use)",
+            "a".repeat(40)
+        )
+    );
+    assert_eq!(
+        lines[1],
+        format!(
+            "... {{ center 0 0 0 radius 1 material {} ...",
+            "a".repeat(67)
+        )
+    );
+    // The caret is under the token's first character.
+    assert_eq!(lines[2].find('^'), lines[1].find("aaaa"));
+
+    // An error at the end of a long line: the window ends with it, and the caret points into it.
+    let stmt = "sphere { center 0 0 0 radius 1 material m } ".repeat(3);
+    let src = format!("{H}{stmt}x\n");
+    let r = report(&src);
+    let lines: Vec<&str> = r.lines().collect();
+    assert!(
+        lines[0].starts_with("t.snl:3:133: error: expected a statement"),
+        "{r}"
+    );
+    assert!(
+        lines[1].starts_with("... ") && lines[1].ends_with("material m } x"),
+        "{r}"
+    );
+    assert_eq!(lines[1].chars().count(), 104);
+    assert_eq!(lines[2].len(), 104);
+    assert!(lines[2].ends_with('^'));
+
+    // Lines that fit are shown whole, as before.
+    let src = format!("{H}sphere {{ center 1 2 x radius 1 material m }}\n");
+    assert_eq!(
+        report(&src).lines().nth(1),
+        Some("sphere { center 1 2 x radius 1 material m }")
+    );
+}
+
+#[test]
 fn header() {
     assert_eq!(
         error("image 1 1\n"),
