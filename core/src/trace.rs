@@ -1056,6 +1056,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             let origin = offset_ray_origin(h.p, h.p_error, h.n, l);
             let tr = self.shadow(
                 origin,
+                l,
                 light.position,
                 media,
                 stats,
@@ -1076,13 +1077,18 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         out
     }
 
-    /// Transmittance from `origin` to a light at `target`: 0 through anything opaque; through dielectrics
-    /// the product of their weights (once per medium entered) and Beer-Lambert over the distance inside.
-    /// Shadow rays go straight: no refraction, no Fresnel, hence no caustics. `last` is the light's entry
-    /// in the shadow cache ([`Occluders`]), if it has one.
+    /// Transmittance from `origin` along the unit direction `dir` to a light at `target`: 0 through
+    /// anything opaque; through dielectrics the product of their weights (once per medium entered) and
+    /// Beer-Lambert over the distance inside. Shadow rays go straight: no refraction, no Fresnel, hence no
+    /// caustics. `last` is the light's entry in the shadow cache ([`Occluders`]), if it has one.
+    ///
+    /// `dir` is the direction to the light from the hit point that `origin` was offset from (the shading
+    /// computed it already): the offset is a few units in the last place, so the ray passes the light that
+    /// close, and the distance to it is measured along `dir` from wherever the query stands.
     fn shadow(
         &self,
         origin: Vec3<R>,
+        dir: Vec3<R>,
         target: Vec3<R>,
         media: &IorStack<MEDIA>,
         stats: &mut Stats,
@@ -1094,12 +1100,6 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         let mut tr = Rgb::WHITE;
         // One direction for the whole query, the remaining distance measured along it: a light lying on a
         // transparent surface is then reached, instead of being turned round towards after the crossing.
-        let to = target - origin;
-        let total = to.length();
-        if !(total > R::ZERO) {
-            return tr;
-        }
-        let dir = to * total.recip();
         for _ in 0..=MAX_CROSSINGS {
             let dist = (target - o).dot(dir);
             if !(dist > R::ZERO) {
