@@ -487,6 +487,7 @@ impl Real for Fixed {
     const INFINITY: Self = Fixed::MAX;
     const NAME: &'static str = "fixed";
     const EXACT_INTEGERS: u32 = i16::MAX as u32;
+    const SLOW_DIVISION: bool = true;
     // Products, quotients and dot products round to nearest, half an LSB each; sums are exact.
     const ROUND_OFF: RoundOff = RoundOff {
         relative: 0.0,

@@ -88,8 +88,8 @@ pub use sample::{
     MAX_SAMPLES,
 };
 pub use scene::{
-    Camera, CameraError, CameraRays, FieldOfView, GridPoints, Light, Object, RenderSettings, Scene,
-    Sky, SkyError,
+    Camera, CameraError, CameraRays, FieldOfView, GridPoints, Light, Object, RenderSettings,
+    RowRays, Scene, Sky, SkyError,
 };
 pub use shape::{check_limits, Candidate, Hit, LimitError, LimitKind, Shape, ShapeError};
 pub use texture::{

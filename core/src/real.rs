@@ -102,6 +102,12 @@ pub trait Real:
     /// Every integer from 0 to this converts exactly with [`Real::from_u32`] (`2^24` for `f32`, all of
     /// `u32` for `f64`, 32767 for Q16.16). Camera rays form their numerators from such integers.
     const EXACT_INTEGERS: u32;
+    /// True where a division costs many times a multiplication on every target (fixed point's is a
+    /// software routine: about 120 instructions on a Cortex-M0, a 64-bit one on a Cortex-M4F), so that a
+    /// test that may refuse an answer before dividing pays: the plane test refuses a plane behind the ray
+    /// from the signs alone. Floats divide in hardware on the desktop and the Cortex-M4F, where that test
+    /// cost about 1% more instructions, so it is `false` for them.
+    const SLOW_DIVISION: bool = false;
 
     /// Converts from `f64`, rounding to nearest. Used for scene input and constants.
     fn from_f64(v: f64) -> Self;

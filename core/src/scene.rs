@@ -24,10 +24,11 @@ pub struct Object<R> {
 impl<R: Real> Default for Object<R> {
     fn default() -> Self {
         Self {
-            shape: Shape::Sphere(crate::shape::Sphere {
-                center: Vec3::ZERO,
-                radius: R::ONE,
-            }),
+            shape: match Shape::sphere(Vec3::ZERO, R::ONE) {
+                Ok(s) => s,
+                // A unit sphere at the origin is valid in every numeric type.
+                Err(_) => unreachable!(),
+            },
             material: 0,
         }
     }
@@ -236,10 +237,35 @@ impl<R: Real> CameraRays<R> {
     /// for [`Camera::rays`], a cell centre or corner for [`Camera::grid_rays`].
     #[inline]
     pub fn ray(&self, x: u32, y: u32) -> Ray<R> {
-        let u = (R::from_u32(2 * x) - self.off_x) / self.den_x;
-        let v = (self.off_y - R::from_u32(2 * y)) / self.den_y;
-        let d = self.fwd + self.right * u + self.up * v;
-        Ray::new(self.eye, d.normalize())
+        self.row(y).ray(x)
+    }
+
+    /// The rays of grid row `y`, whose vertical coordinate is then formed once for the whole row (a
+    /// division: a software routine on the devices). `rays.row(y).ray(x)` is `rays.ray(x, y)`, bit for bit.
+    #[inline]
+    pub fn row(&self, y: u32) -> RowRays<'_, R> {
+        RowRays {
+            rays: self,
+            v: (self.off_y - R::from_u32(2 * y)) / self.den_y,
+        }
+    }
+}
+
+/// One row of [`CameraRays`] ([`CameraRays::row`]).
+#[derive(Clone, Copy, Debug)]
+pub struct RowRays<'c, R> {
+    rays: &'c CameraRays<R>,
+    v: R,
+}
+
+impl<R: Real> RowRays<'_, R> {
+    /// The primary ray through grid position `(x, y)` of this row `y`.
+    #[inline]
+    pub fn ray(&self, x: u32) -> Ray<R> {
+        let c = self.rays;
+        let u = (R::from_u32(2 * x) - c.off_x) / c.den_x;
+        let d = c.fwd + c.right * u + c.up * self.v;
+        Ray::new(c.eye, d.normalize())
     }
 }
 

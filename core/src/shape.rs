@@ -78,6 +78,9 @@ pub struct Sphere<R> {
     pub center: Vec3<R>,
     /// Radius, positive.
     pub radius: R,
+    /// `1 / radius`, formed once by [`Shape::sphere`]: every hit's normal is scaled by it, and a division
+    /// is a software routine on the devices (about 120 instructions in fixed point on a Cortex-M0).
+    inv_radius: R,
 }
 
 /// An infinite plane through `point` with unit `normal`. `uv` are the plane coordinates of the hit along two
@@ -200,7 +203,11 @@ impl<R: Real> Shape<R> {
         if radius <= R::ZERO || radius * radius <= R::ZERO {
             return Err(ShapeError::Degenerate);
         }
-        Ok(Shape::Sphere(Sphere { center, radius }))
+        Ok(Shape::Sphere(Sphere {
+            center,
+            radius,
+            inv_radius: radius.recip(),
+        }))
     }
 
     /// An infinite plane through `point` with normal `normal` (any length but zero).
@@ -527,7 +534,7 @@ impl<R: Real> Sphere<R> {
         if len > R::ZERO {
             pc = pc * (self.radius / len);
         }
-        let n = pc * self.radius.recip();
+        let n = pc * self.inv_radius;
         let p = self.center + pc;
         let p_error = Vec3::new(
             R::rounding_error(5, pc.x.abs()) + R::rounding_error(1, p.x.abs()),
@@ -557,7 +564,14 @@ fn plane_hit<R: Real>(ray: &Ray<R>, anchor: Vec3<R>, n: Vec3<R>, t_max: R) -> Op
         return None;
     }
     let s = ray.o - anchor;
-    let t = -s.dot(n) / den;
+    let num = -s.dot(n);
+    // `t = num / den` is positive only where both have the same sign (and `num` is not 0), so where
+    // division is slow a plane behind the ray is refused before it: the same answer as testing the
+    // quotient, NaN included.
+    if R::SLOW_DIVISION && ((num > R::ZERO) != (den > R::ZERO) || num == R::ZERO) {
+        return None;
+    }
+    let t = num / den;
     if !(t > R::ZERO && t < t_max) {
         return None;
     }

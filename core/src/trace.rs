@@ -531,13 +531,9 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         stats: &mut Stats,
     ) {
         let mut scratch = TraceScratch::new();
+        let row = rays.row(y);
         for (i, px) in out.iter_mut().enumerate() {
-            *px = self.trace_with(
-                rays.ray(x0 + i as u32, y),
-                stats,
-                &mut NoObserver,
-                &mut scratch,
-            );
+            *px = self.trace_with(row.ray(x0 + i as u32), stats, &mut NoObserver, &mut scratch);
             stats.pixels += 1;
         }
     }
