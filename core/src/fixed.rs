@@ -107,6 +107,60 @@ pub(crate) fn mul_wide_partial(a: i32, b: i32) -> i64 {
     ((hi as i64) << 32) | lo as i64
 }
 
+/// The Q16.16 dot product `(a . b + 2^15) >> 16` of raw values (the products summed exactly, rounded
+/// once, saturated): what [`Real::dot3`] calls on ARMv6-M. Where all six operands lie in `[-2^22, 2^22)`
+/// (below 64 in magnitude, as directions and most coordinates are) it is formed in 32-bit words: with
+/// `a = ah 2^16 + al` and `b = bh 2^16 + bl` ([`halves`]), `a b = (a bh + ah bl) 2^16 + al bl`, where
+/// `|a bh| <= 2^28` and `|ah bl| < 2^22`, so the three terms' `H = sum (a bh + ah bl)` stays below `2^30`,
+/// and the low products `l = al bl < 2^32` are summed as their high and low halves `L_hi`, `L_lo` (each
+/// below `3 2^16`). Then `sum a b = (H + L_hi) 2^16 + L_lo` with `L_lo >= 0`, and
+/// `(sum a b + 2^15) >> 16 = H + L_hi + ((L_lo + 2^15) >> 16)` exactly, with no saturation possible:
+/// nine 16x16-bit products and no 64-bit addition, where three [`mul_wide_partial`] calls took twelve
+/// and three 64-bit sums. Otherwise it sums those three calls.
+#[inline(never)]
+#[cfg_attr(
+    not(all(target_arch = "arm", not(target_has_atomic = "32"))),
+    allow(dead_code)
+)]
+pub(crate) fn dot3_partial(a: [i32; 3], b: [i32; 3]) -> i32 {
+    let small = |x: i32| x.wrapping_add(1 << 22) as u32;
+    if (small(a[0]) | small(a[1]) | small(a[2]) | small(b[0]) | small(b[1]) | small(b[2])) >> 23
+        == 0
+    {
+        // Unrolled by hand: the size-optimised build keeps a loop, with its counters spilled.
+        let term = |a: i32, b: i32| {
+            let (bh, bl) = halves(b);
+            let l = ((a & 0xffff) as u32) * (bl as u32);
+            (a * bh + (a >> 16) * bl, l >> 16, l & 0xffff)
+        };
+        let (h0, hi0, lo0) = term(a[0], b[0]);
+        let (h1, hi1, lo1) = term(a[1], b[1]);
+        let (h2, hi2, lo2) = term(a[2], b[2]);
+        let lo = lo0 + lo1 + lo2 + (1 << (FRAC - 1));
+        return h0 + h1 + h2 + (hi0 + hi1 + hi2 + (lo >> FRAC)) as i32;
+    }
+    let s = mul_wide_partial(a[0], b[0])
+        .wrapping_add(mul_wide_partial(a[1], b[1]))
+        .wrapping_add(mul_wide_partial(a[2], b[2]));
+    sat(s.wrapping_add(1 << (FRAC - 1)) >> FRAC)
+}
+
+/// The Q16.16 dot product of raw values from `i64` products (`smull` on the Cortex-M4F), rounded once and
+/// saturated. Wrapping: only three products of operands far beyond the working range (about `2^62` each,
+/// every component over 26,000) could overflow `i64`; this says what release builds always did, and
+/// [`dot3_partial`] does the same.
+#[inline(always)]
+#[cfg_attr(
+    all(target_arch = "arm", not(target_has_atomic = "32")),
+    allow(dead_code)
+)]
+fn dot3_wide(a: [i32; 3], b: [i32; 3]) -> i32 {
+    let s = (a[0] as i64 * b[0] as i64)
+        .wrapping_add(a[1] as i64 * b[1] as i64)
+        .wrapping_add(a[2] as i64 * b[2] as i64);
+    sat(s.wrapping_add(1 << (FRAC - 1)) >> FRAC)
+}
+
 /// [`mul_round`] from 16x16-bit products, saturated: what `*` calls on ARMv6-M. With the halves of
 /// [`mul_wide_partial`], `a b = q 2^16 + l` where `q = ah bh 2^16 + ah bl + al bh` and `l = al bl`, and
 /// `(q 2^16 + l + 2^15) >> 16 = q + ((l + 2^15) >> 16)` exactly, since `q 2^16` is a multiple of `2^16`, and `l + 2^15 <= (2^16 - 1)^2 + 2^15 < 2^32` does not overflow; the sum is formed
@@ -120,14 +174,30 @@ pub(crate) fn mul_wide_partial(a: i32, b: i32) -> i64 {
 pub(crate) fn mul_round_sat_partial(a: i32, b: i32) -> i32 {
     // In 32-bit words: q + ((l + 2^15) >> 16) = ah bh 2^16 + t + al bh with
     // t = ah bl + ((al bl + 2^15) >> 16), which fits i32 (at most (2^15 - 1)(2^16 - 1) + 2^16 - 1).
-    let ((ah, al), (bh, bl)) = (halves(a), halves(b));
-    let t = ah * bl + (((al as u32) * (bl as u32) + (1 << (FRAC - 1))) >> FRAC) as i32;
     // Both below 128 in magnitude (in [-2^23, 2^23)): ah bh 2^16 + al bh = a bh, below 2^30 in
     // magnitude, one product where there were two, and with |t| below 2^23 + 2^16 the sum fits i32 and
-    // cannot saturate.
+    // cannot saturate. This path is tested first and needs four registers and no stack: a function of
+    // about 20 instructions with no saving of registers (it was 30 with the general case's frame).
     if ((a.wrapping_add(1 << 23) as u32) | (b.wrapping_add(1 << 23) as u32)) >> 24 == 0 {
+        let (bh, bl) = halves(b);
+        let t = (a >> 16) * bl
+            + ((((a & 0xffff) as u32) * (bl as u32) + (1 << (FRAC - 1))) >> FRAC) as i32;
         return a * bh + t;
     }
+    mul_round_sat_partial_large(a, b)
+}
+
+/// [`mul_round_sat_partial`] where an operand is at least 128 in magnitude: the same `t`, then
+/// `ah bh 2^16 + al bh` added in two words and saturated.
+#[inline(never)]
+#[cold]
+#[cfg_attr(
+    not(all(target_arch = "arm", not(target_has_atomic = "32"))),
+    allow(dead_code)
+)]
+fn mul_round_sat_partial_large(a: i32, b: i32) -> i32 {
+    let ((ah, al), (bh, bl)) = (halves(a), halves(b));
+    let t = ah * bl + (((al as u32) * (bl as u32) + (1 << (FRAC - 1))) >> FRAC) as i32;
     let (m, hh) = (al * bh, ah * bh);
     // s = t + m in (-2^32, 2^32): low word and high word (the sign words plus the carry).
     let (s_lo, c) = (t as u32).overflowing_add(m as u32);
@@ -635,10 +705,8 @@ impl Real for Fixed {
     }
     #[inline(always)]
     fn dot3(a: [Self; 3], b: [Self; 3]) -> Self {
-        let s = mul_wide(a[0].to_bits(), b[0].to_bits())
-            + mul_wide(a[1].to_bits(), b[1].to_bits())
-            + mul_wide(a[2].to_bits(), b[2].to_bits());
-        Self::from_bits(sat((s + (1 << (FRAC - 1))) >> FRAC))
+        let (a, b) = (a.map(Self::to_bits), b.map(Self::to_bits));
+        Self::from_bits(if_no_long_multiply!(dot3_partial(a, b), dot3_wide(a, b)))
     }
     fn triple(a: crate::Vec3<Self>, b: crate::Vec3<Self>, c: crate::Vec3<Self>) -> Self {
         // The cross product in Q32.32 (|coordinates| < 2^15, so each term < 2^62), shifted to Q16.16 in
@@ -948,6 +1016,49 @@ mod tests {
         for _ in 0..n {
             let (a, b) = (ops.next(), ops.next());
             check(a, b, seed);
+        }
+    }
+
+    /// The Cortex-M0's dot product in 32-bit words equals the `i64` sum of products, rounded once and
+    /// saturated (the other targets' [`dot3_wide`]), bit for bit, and the exact result wherever that sum
+    /// fits `i64`: every triple of edge operands in both vectors' first lane with the others
+    /// at edges too, then a seeded sweep whose operands have random widths (so both paths are taken).
+    #[test]
+    fn partial_dot_product_equals_the_wide_sum() {
+        let check = |a: [i32; 3], b: [i32; 3], seed: u64| {
+            let got = dot3_partial(a, b);
+            assert_eq!(got, dot3_wide(a, b), "{a:?} . {b:?} (seed {seed:#x})");
+            let f = |v: [i32; 3]| v.map(Fixed::from_bits);
+            assert_eq!(Fixed::dot3(f(a), f(b)).to_bits(), got);
+            // Exact wherever the sum fits `i64` (it wraps beyond, far outside the working range).
+            let s: i128 = (0..3).map(|i| a[i] as i128 * b[i] as i128).sum();
+            if i64::try_from(s + (1 << 15)).is_ok() {
+                let r = ((s + (1 << 15)) >> 16).clamp(i32::MIN as i128, i32::MAX as i128) as i32;
+                assert_eq!(got, r, "{a:?} . {b:?} (seed {seed:#x})");
+            }
+        };
+        let more = [
+            0x3f_ffff, 0x40_0000, -0x40_0000, -0x40_0001, 0x3f_0000, -0x3f_ffff,
+        ];
+        let edges = || EDGES.iter().chain(&more);
+        for &x in edges() {
+            for &y in edges() {
+                for &z in &[0, 0xffff, -0x40_0000, 0x3f_ffff] {
+                    check([x, z, y], [y, x, z], 0);
+                    check([x, x, x], [y, y, y], 0);
+                    check([z, y, x], [x, z, z], 0);
+                }
+            }
+        }
+        let seed = SWEEP_SEED;
+        let mut ops = Operands(seed);
+        for _ in 0..SWEEP_N / 2 {
+            let a = [ops.next(), ops.next(), ops.next()];
+            let b = [ops.next(), ops.next(), ops.next()];
+            check(a, b, seed);
+            // Below 2^22 in magnitude: the 32-bit path, which random widths alone reach rarely.
+            let s = |v: [i32; 3]| v.map(|x| x >> 10);
+            check(s(a), s(b), seed);
         }
     }
 
