@@ -1206,8 +1206,17 @@ fn phong_power<R: Real>(s: R, e: R) -> R {
     if (0..=65535).contains(&n) && R::from_u32(n as u32) == e {
         powi(s, n as u32)
     } else {
-        s.powf(e)
+        fractional_power(s, e)
     }
+}
+
+/// `s^e` through `powf`, out of line: inlined, LLVM began libm's `powf` (its logarithm's table look-up)
+/// before the test for a whole exponent, on every highlight, about 190 instructions a pixel of the
+/// business card on the Cortex-M4F, whose exponent is whole.
+#[cold]
+#[inline(never)]
+fn fractional_power<R: Real>(s: R, e: R) -> R {
+    s.powf(e)
 }
 
 /// Why [`Renderer::render`] stopped.
