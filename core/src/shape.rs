@@ -27,8 +27,8 @@ pub struct Hit<R> {
     /// Unit shading normal, on the same side as `n`: interpolated from vertex normals on smooth
     /// triangles, equal to `n` elsewhere.
     pub ns: Vec3<R>,
-    /// Surface coordinates; in `[0, 1]^2` for bounded shapes (see each shape for its mapping). Spheres and
-    /// cones leave their angles to [`Shape::uv`] (here 0): use that for every shape.
+    /// Surface coordinates; in `[0, 1]^2` for bounded shapes (see each shape for its mapping). Spheres,
+    /// cones and boxes leave theirs to [`Shape::uv`] (here 0): use that for every shape.
     pub uv: (R, R),
     /// Bound on the absolute error of each component of `p`.
     pub p_error: Vec3<R>,
@@ -133,7 +133,7 @@ pub struct Disk<R> {
     pub tangent_v: Vec3<R>,
 }
 
-/// An axis-aligned box; `uv` are the coordinates on the face hit, scaled to `[0,1]^2`.
+/// An axis-aligned box; `uv` ([`AaBox::uv`]) are the coordinates on the face hit, scaled to `[0,1]^2`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AaBox<R> {
     /// Minimum corner.
@@ -412,6 +412,7 @@ impl<R: Real> Shape<R> {
         match self {
             Shape::Sphere(_) => Sphere::uv(h.n),
             Shape::Cone(c) => c.uv(h.p),
+            Shape::Box(b) => b.uv(h),
             _ => h.uv,
         }
     }
@@ -712,6 +713,26 @@ impl<R: Real> Disk<R> {
 }
 
 impl<R: Real> AaBox<R> {
+    /// The surface coordinates of hit `h` on this box: on the face the normal points out of, the two
+    /// other coordinates in order (`y, z` on an `x` face, `z, x` on `y`, `x, y` on `z`), each scaled to
+    /// `[0, 1]` across the box.
+    #[inline]
+    pub fn uv(&self, h: &Hit<R>) -> (R, R) {
+        let axis = if h.n.x != R::ZERO {
+            0
+        } else if h.n.y != R::ZERO {
+            1
+        } else {
+            2
+        };
+        let (a, b) = ((axis + 1) % 3, (axis + 2) % 3);
+        let p = h.p;
+        (
+            (p[a] - self.min[a]) / (self.max[a] - self.min[a]),
+            (p[b] - self.min[b]) / (self.max[b] - self.min[b]),
+        )
+    }
+
     /// Slab test. The hit point is snapped onto the face plane, so its error across the face is one rounding
     /// of the face coordinate.
     #[inline]
@@ -720,13 +741,12 @@ impl<R: Real> AaBox<R> {
         let mut t_far = R::INFINITY;
         let mut axis_near = 0usize;
         let mut axis_far = 0usize;
-        for axis in 0..3 {
-            let (o, d, lo, hi) = (ray.o[axis], ray.d[axis], self.min[axis], self.max[axis]);
+        // One axis of the slab test (x, y, z in turn): false where the ray misses the box. Written out per
+        // axis rather than as a loop over indices, whose `Vec3` indexing and counter were more than half
+        // of the test's instructions on the Cortex-M4F.
+        let mut slab = |axis: usize, o: R, d: R, lo: R, hi: R| {
             if d == R::ZERO {
-                if o < lo || o > hi {
-                    return None;
-                }
-                continue;
+                return !(o < lo || o > hi);
             }
             let inv = d.recip();
             let (mut t0, mut t1) = ((lo - o) * inv, (hi - o) * inv);
@@ -741,9 +761,14 @@ impl<R: Real> AaBox<R> {
                 t_far = t1;
                 axis_far = axis;
             }
-            if t_near > t_far {
-                return None;
-            }
+            !(t_near > t_far)
+        };
+        let (o, d, lo, hi) = (ray.o, ray.d, self.min, self.max);
+        if !(slab(0, o.x, d.x, lo.x, hi.x)
+            && slab(1, o.y, d.y, lo.y, hi.y)
+            && slab(2, o.z, d.z, lo.z, hi.z))
+        {
+            return None;
         }
         let (t, axis) = if t_near > R::ZERO {
             (t_near, axis_near)
@@ -773,11 +798,9 @@ impl<R: Real> AaBox<R> {
             1 => (Vec3::new(R::ZERO, sign, R::ZERO), Vec3::new(p.x, face, p.z)),
             _ => (Vec3::new(R::ZERO, R::ZERO, sign), Vec3::new(p.x, p.y, face)),
         };
-        let (a, b) = ((axis + 1) % 3, (axis + 2) % 3);
-        let uv = (
-            (p[a] - self.min[a]) / (self.max[a] - self.min[a]),
-            (p[b] - self.min[b]) / (self.max[b] - self.min[b]),
-        );
+        // The face's `uv` costs two divisions: it is computed on demand ([`AaBox::uv`], through
+        // `Shape::uv`), for the hits that are shaded with an image.
+        let uv = (R::ZERO, R::ZERO);
         let mut p_error = Vec3::new(
             R::rounding_error(3, p.x.abs()),
             R::rounding_error(3, p.y.abs()),
