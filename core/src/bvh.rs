@@ -10,6 +10,7 @@ use crate::real::Real;
 use crate::scene::Object;
 use crate::shape::{Candidate, Hit};
 use crate::vec3::Vec3;
+use heapless::Vec as HVec;
 
 /// Deepest tree the build makes; deeper ranges become (large) leaves. Bounds the traversal stack.
 pub const MAX_DEPTH: usize = 48;
@@ -337,8 +338,10 @@ impl<'a, R: Real> Bvh<'a, R> {
         if slab_entry(&self.nodes[0], &slab_ray, t_max).is_none() {
             return done(best);
         }
-        let mut stack = [(0u32, R::ZERO); MAX_DEPTH + 2];
-        let mut top = 0usize;
+        // A traversal stack that is not filled in advance: zeroing an array of `MAX_DEPTH + 2` entries
+        // on every query was a `memset` of 400 bytes (about 70 instructions a query on the Cortex-M4F).
+        // It never overflows: each entry is a level of the tree, which is at most `MAX_DEPTH` deep.
+        let mut stack: HVec<(u32, R), { MAX_DEPTH + 2 }> = HVec::new();
         let mut node = 0usize;
         loop {
             let n = &self.nodes[node];
@@ -360,8 +363,7 @@ impl<'a, R: Real> Bvh<'a, R> {
                 match (ta, tb) {
                     (Some(ta), Some(tb)) => {
                         let (near, far, tfar) = if tb < ta { (b, a, ta) } else { (a, b, tb) };
-                        stack[top] = (far, tfar);
-                        top += 1;
+                        let _ = stack.push((far, tfar));
                         node = near as usize;
                         continue;
                     }
@@ -378,11 +380,9 @@ impl<'a, R: Real> Bvh<'a, R> {
             }
             // Next stacked node that can still hold a nearer hit.
             loop {
-                if top == 0 {
+                let Some((next, entry)) = stack.pop() else {
                     return done(best);
-                }
-                top -= 1;
-                let (next, entry) = stack[top];
+                };
                 if !(entry > t_max) {
                     node = next as usize;
                     break;
@@ -409,8 +409,8 @@ impl<'a, R: Real> Bvh<'a, R> {
             return None;
         }
         let slab_ray = SlabRay::new(ray);
-        let mut stack = [0u32; MAX_DEPTH + 2];
-        let mut top = 0usize;
+        // Not filled in advance, and never overflowing, as in `intersect_until`.
+        let mut stack: HVec<u32, { MAX_DEPTH + 2 }> = HVec::new();
         let mut node = 0usize;
         loop {
             let n = &self.nodes[node];
@@ -423,17 +423,15 @@ impl<'a, R: Real> Bvh<'a, R> {
                         }
                     }
                 } else {
-                    stack[top] = n.start + 1;
-                    top += 1;
+                    let _ = stack.push(n.start + 1);
                     node = n.start as usize;
                     continue;
                 }
             }
-            if top == 0 {
-                return None;
+            match stack.pop() {
+                Some(next) => node = next as usize,
+                None => return None,
             }
-            top -= 1;
-            node = stack[top] as usize;
         }
     }
 }
