@@ -363,7 +363,8 @@ impl<'a, R: Real> Bvh<'a, R> {
                 match (ta, tb) {
                     (Some(ta), Some(tb)) => {
                         let (near, far, tfar) = if tb < ta { (b, a, ta) } else { (a, b, tb) };
-                        let _ = stack.push((far, tfar));
+                        let pushed = stack.push((far, tfar));
+                        debug_assert!(pushed.is_ok(), "BVH deeper than MAX_DEPTH + 2");
                         node = near as usize;
                         continue;
                     }
@@ -423,7 +424,8 @@ impl<'a, R: Real> Bvh<'a, R> {
                         }
                     }
                 } else {
-                    let _ = stack.push(n.start + 1);
+                    let pushed = stack.push(n.start + 1);
+                    debug_assert!(pushed.is_ok(), "BVH deeper than MAX_DEPTH + 2");
                     node = n.start as usize;
                     continue;
                 }

@@ -76,7 +76,8 @@ impl core::error::Error for ShapeError {}
 pub struct Sphere<R> {
     /// Centre.
     pub center: Vec3<R>,
-    /// Radius, positive.
+    /// Radius, positive. Set with [`Shape::sphere`], which also forms `1 / radius`: to resize a sphere,
+    /// build it again (as a plane's tangents follow from its normal).
     pub radius: R,
     /// `1 / radius`, formed once by [`Shape::sphere`]: every hit's normal is scaled by it, and a division
     /// is a software routine on the devices (about 120 instructions in fixed point on a Cortex-M0).
