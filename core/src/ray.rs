@@ -31,7 +31,13 @@ impl<R: Real> Ray<R> {
 /// `p_error` bounds the absolute error of each component of `p` (it comes with the [`crate::Hit`]);
 /// the point moves along the geometric normal `n` by `|n| . p_error` and is then rounded away from the
 /// surface, so the offset also survives the rounding of the addition.
-#[inline]
+// Inlined into the trace loop, except on ARMv6-M, whose flash cannot hold the copies (see
+// docs/embedded.md, "Changed on 2026-12-15, fifth session").
+#[cfg_attr(
+    not(all(target_arch = "arm", not(target_has_atomic = "32"))),
+    inline(always)
+)]
+#[cfg_attr(all(target_arch = "arm", not(target_has_atomic = "32")), inline)]
 pub fn offset_ray_origin<R: Real>(p: Vec3<R>, p_error: Vec3<R>, n: Vec3<R>, w: Vec3<R>) -> Vec3<R> {
     let d = n.abs().dot(p_error);
     let mut offset = n * d;

@@ -6,6 +6,10 @@
 //! (mirror lobes plus the Fresnel-reflected part of a dielectric, which share a direction) and one refracted
 //! ray. A child is not traced when it would exceed the maximum depth, or when its largest possible
 //! contribution is at most the minimum contribution; both are counted in [`Stats`].
+//!
+//! In a scene without refraction every hit has at most one child, so a path is a chain: it is followed
+//! in a plain loop instead (`trace_chain`), with no ray stack, no IOR stack and shadow rays that stop at
+//! the first occluder; the same arithmetic in the same order, so the same image and the same counts.
 
 use heapless::Vec as HVec;
 
@@ -617,7 +621,13 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
 
     /// True when object `obj` blocks light wherever it is hit: its material (or both materials it
     /// selects between) has no dielectric lobe.
-    #[inline]
+    // Inlined into the trace loop, except on ARMv6-M, whose flash cannot hold the copies (see
+    // docs/embedded.md, "Changed on 2026-12-15, fifth session").
+    #[cfg_attr(
+        not(all(target_arch = "arm", not(target_has_atomic = "32"))),
+        inline(always)
+    )]
+    #[cfg_attr(all(target_arch = "arm", not(target_has_atomic = "32")), inline)]
     fn opaque(&self, obj: usize) -> bool {
         let materials = self.scene.materials;
         let m = &materials[self.scene.objects[obj].material as usize];
@@ -648,7 +658,23 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     }
 
     /// [`Renderer::trace`] with the scratch of the samples traced before it.
+    #[inline(always)]
     fn trace_with<O: PathObserver<R>>(
+        &self,
+        ray: Ray<R>,
+        stats: &mut Stats,
+        obs: &mut O,
+        scratch: &mut TraceScratch<R>,
+    ) -> Rgb<R> {
+        if self.refracts() {
+            self.trace_stack(ray, stats, obs, scratch)
+        } else {
+            self.trace_chain(ray, stats, scratch)
+        }
+    }
+
+    /// [`Renderer::trace_with`] on the ray stack, for scenes with refraction.
+    fn trace_stack<O: PathObserver<R>>(
         &self,
         ray: Ray<R>,
         stats: &mut Stats,
@@ -680,15 +706,77 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             }
             radiance += self.trace_segment(p, &mut stack, stats, obs, scratch);
         }
-        if radiance.r.is_saturated() || radiance.g.is_saturated() || radiance.b.is_saturated() {
-            stats.saturations += 1;
+        finish_sample(radiance, stats)
+    }
+
+    /// [`Renderer::trace_with`] for scenes without refraction, where a hit has at most one child (its
+    /// mirror reflection): the path is a chain, followed in a loop without the ray stack, and no ray is
+    /// inside a medium. The same arithmetic in the same order as the stack's trace (the same radiance bit
+    /// for bit, the same [`Stats`]); there is nothing to tell a [`PathObserver`], which hears only of
+    /// dielectric interfaces and absorbing segments.
+    fn trace_chain(&self, ray: Ray<R>, stats: &mut Stats, scratch: &mut TraceScratch<R>) -> Rgb<R> {
+        let scene = self.scene;
+        let materials = scene.materials;
+        let TraceScratch { occluders, shaded } = scratch;
+        let media = IorStack::new();
+        // One ray pending at a time, as on the stack.
+        stats.max_ray_stack = stats.max_ray_stack.max(1);
+        let mut ray = ray;
+        let mut beta = Rgb::WHITE;
+        let mut depth = 0u8;
+        let mut radiance = Rgb::BLACK;
+        stats.primary_rays += 1;
+        // At most `max_depth + 1 <= 256` segments: the ray limit cannot be reached.
+        loop {
+            let Some((h, obj)) = self.intersect(&ray, R::INFINITY) else {
+                radiance += match &scene.sky {
+                    None => beta * scene.background,
+                    Some(sky) => beta * (scene.background + sky.radiance(ray.d)),
+                };
+                break;
+            };
+            if h.t.is_saturated()
+                || h.p.x.is_saturated()
+                || h.p.y.is_saturated()
+                || h.p.z.is_saturated()
+            {
+                stats.saturations += 1;
+            }
+            if beta.is_black() {
+                break;
+            }
+            let (mat_index, is_shaded) = self.surface(obj, &h, shaded);
+            let mat = if is_shaded {
+                &*shaded
+            } else {
+                &materials[mat_index as usize]
+            };
+            let entering = ray.d.dot(h.n) < R::ZERO;
+            let nf = if entering { h.n } else { -h.n };
+            let c1 = -ray.d.dot(nf);
+            let nsf = if entering { h.ns } else { -h.ns };
+            let (lit, reflect_weight) =
+                self.shade::<false>(mat, &h, &ray, nsf, &media, stats, occluders, Rgb::BLACK);
+            radiance += lit * beta;
+            if reflect_weight.is_black() {
+                break;
+            }
+            // `push_child`'s tests, in its order.
+            if depth >= scene.settings.max_depth {
+                stats.pruned_depth += 1;
+                break;
+            }
+            let next = beta * reflect_weight;
+            if next.max_channel() * self.radiance_bound <= scene.settings.min_contribution {
+                stats.pruned_contribution += 1;
+                break;
+            }
+            ray = mirror_ray(&ray, &h, nf, nsf, c1);
+            beta = next;
+            depth += 1;
+            stats.reflection_rays += 1;
         }
-        if radiance.is_finite() {
-            radiance
-        } else {
-            stats.non_finite_samples += 1;
-            Rgb::BLACK
-        }
+        finish_sample(radiance, stats)
     }
 
     /// Follows one pending ray to the surface where it scatters (through any false interfaces), adds that
@@ -834,19 +922,8 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                 );
             }
 
-            let mut radiance = Rgb::BLACK;
-            for c in mat.components() {
-                match c.lobe {
-                    Lobe::Lambert { color, ka } if self.features.ambient => {
-                        radiance += scene.ambient * color * ka;
-                    }
-                    Lobe::Mirror { color } => reflect_weight += color * c.weight,
-                    _ => {}
-                }
-            }
-            if self.features.shadows && mat.needs_lights() {
-                radiance += self.direct_light(mat, &h, &ray, nsf, &media, stats, occluders);
-            }
+            let (radiance, reflect_weight) =
+                self.shade::<true>(mat, &h, &ray, nsf, &media, stats, occluders, reflect_weight);
             let radiance = radiance * beta;
 
             // Children: refraction first so that the reflection is traced first (either order is correct).
@@ -866,26 +943,12 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                 );
             }
             if !reflect_weight.is_black() {
-                // Mirror about the shading normal. Where that would send the ray into the surface (smooth
-                // normals at grazing angles), fold the part below the geometric tangent plane back above
-                // it: the direction stays continuous across the switch, so neighbouring facets agree.
-                let cs = -ray.d.dot(nsf);
-                let smooth = reflect(ray.d, nsf, cs);
-                let below = smooth.dot(nf);
-                let dir = if below > R::ZERO {
-                    smooth
-                } else {
-                    (smooth - nf * (below * R::TWO))
-                        .try_normalize()
-                        .unwrap_or_else(|| reflect(ray.d, nf, c1))
-                };
-                let origin = offset_ray_origin(h.p, h.p_error, h.n, dir);
                 self.push_child(
                     stack,
                     stats,
                     p.depth,
                     PendingRay {
-                        ray: Ray::new(origin, dir),
+                        ray: mirror_ray(&ray, &h, nf, nsf, c1),
                         beta: beta * reflect_weight,
                         depth: p.depth.saturating_add(1),
                         kind: RayKind::Reflection,
@@ -895,6 +958,41 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             }
             return radiance;
         }
+    }
+
+    /// The light a surface adds at hit `h` before the path throughput: ambient, and Lambert and highlight
+    /// light from every unshadowed light ([`Renderer::direct_light`]); and `reflect_weight` (the
+    /// reflected part of a dielectric, if any) with the weights of its mirror lobes added. `nsf` is the shading normal on the side the ray arrives from; `GLASS`
+    /// is whether shadow rays may meet dielectrics (false only where the scene has none).
+    // The hit's shading inputs and the path's state, as `direct_light` takes them.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn shade<const GLASS: bool>(
+        &self,
+        mat: &Material<R>,
+        h: &Hit<R>,
+        ray: &Ray<R>,
+        nsf: Vec3<R>,
+        media: &IorStack<MEDIA>,
+        stats: &mut Stats,
+        occluders: &mut Occluders,
+        reflect_weight: Rgb<R>,
+    ) -> (Rgb<R>, Rgb<R>) {
+        let mut radiance = Rgb::BLACK;
+        let mut reflect_weight = reflect_weight;
+        for c in mat.components() {
+            match c.lobe {
+                Lobe::Lambert { color, ka } if self.features.ambient => {
+                    radiance += self.scene.ambient * color * ka;
+                }
+                Lobe::Mirror { color } => reflect_weight += color * c.weight,
+                _ => {}
+            }
+        }
+        if self.features.shadows && mat.needs_lights() {
+            radiance += self.direct_light::<GLASS>(mat, h, ray, nsf, media, stats, occluders);
+        }
+        (radiance, reflect_weight)
     }
 
     /// The material of object `obj` at hit `h`: its index (a selection resolved to the material selected
@@ -1000,7 +1098,14 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     // The hit's shading inputs and the path's state, all needed per light: a struct for them would be
     // built for this call alone.
     #[allow(clippy::too_many_arguments)]
-    fn direct_light(
+    // Inlined into the trace loop, except on ARMv6-M, whose flash cannot hold the copies (see
+    // docs/embedded.md, "Changed on 2026-12-15, fifth session").
+    #[cfg_attr(
+        not(all(target_arch = "arm", not(target_has_atomic = "32"))),
+        inline(always)
+    )]
+    #[cfg_attr(all(target_arch = "arm", not(target_has_atomic = "32")), inline)]
+    fn direct_light<const GLASS: bool>(
         &self,
         mat: &Material<R>,
         h: &Hit<R>,
@@ -1050,14 +1155,12 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                 continue;
             }
             let origin = offset_ray_origin(h.p, h.p_error, h.n, l);
-            let tr = self.shadow(
-                origin,
-                l,
-                light.position,
-                media,
-                stats,
-                occluders.last.get_mut(index),
-            );
+            let last = occluders.last.get_mut(index);
+            let tr = if GLASS {
+                self.shadow(origin, l, light.position, media, stats)
+            } else {
+                self.shadow_opaque(origin, l, light.position, stats, last)
+            };
             if tr.is_black() {
                 continue;
             }
@@ -1076,11 +1179,18 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     /// Transmittance from `origin` along the unit direction `dir` to a light at `target`: 0 through
     /// anything opaque; through dielectrics the product of their weights (once per medium entered) and
     /// Beer-Lambert over the distance inside. Shadow rays go straight: no refraction, no Fresnel, hence no
-    /// caustics. `last` is the light's entry in the shadow cache ([`Occluders`]), if it has one.
+    /// caustics. For scenes with dielectrics; [`Renderer::shadow_opaque`] answers in scenes without.
     ///
     /// `dir` is the direction to the light from the hit point that `origin` was offset from (the shading
     /// computed it already): the offset is a few units in the last place, so the ray passes the light that
     /// close, and the distance to it is measured along `dir` from wherever the query stands.
+    // Inlined into the trace loop, except on ARMv6-M, whose flash cannot hold the copies (see
+    // docs/embedded.md, "Changed on 2026-12-15, fifth session").
+    #[cfg_attr(
+        not(all(target_arch = "arm", not(target_has_atomic = "32"))),
+        inline(always)
+    )]
+    #[cfg_attr(all(target_arch = "arm", not(target_has_atomic = "32")), inline)]
     fn shadow(
         &self,
         origin: Vec3<R>,
@@ -1088,7 +1198,6 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         target: Vec3<R>,
         media: &IorStack<MEDIA>,
         stats: &mut Stats,
-        last: Option<&mut u32>,
     ) -> Rgb<R> {
         let materials = self.scene.materials;
         let mut o = origin;
@@ -1103,21 +1212,12 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             }
             let ray = Ray::new(o, dir);
             stats.shadow_rays += 1;
-            let hit = if self.refracts() {
-                // Any opaque occluder ends the query, whichever is nearest: only transparent surfaces
-                // need to be met in order.
-                let hit = self.intersect_until(&ray, dist, &|obj| self.opaque(obj));
-                if hit.is_some_and(|(_, obj)| self.opaque(obj)) {
-                    return Rgb::BLACK;
-                }
-                hit
-            } else {
-                return if self.occluded(&ray, dist, last) {
-                    Rgb::BLACK
-                } else {
-                    tr
-                };
-            };
+            // Any opaque occluder ends the query, whichever is nearest: only transparent surfaces need
+            // to be met in order.
+            let hit = self.intersect_until(&ray, dist, &|obj| self.opaque(obj));
+            if hit.is_some_and(|(_, obj)| self.opaque(obj)) {
+                return Rgb::BLACK;
+            }
             if self.absorbs() {
                 if let Some(m) = media.current(materials) {
                     if let Some((_, d)) = materials[m as usize].dielectric() {
@@ -1151,6 +1251,30 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         }
         stats.crossing_limit_hits += 1;
         Rgb::BLACK
+    }
+
+    /// [`Renderer::shadow`] in a scene without dielectrics, where every object blocks light: white unless
+    /// something lies between `origin` and the light (the first occluder found ends the query). `last` is
+    /// the light's entry in the shadow cache ([`Occluders`]), if it has one.
+    #[inline(always)]
+    fn shadow_opaque(
+        &self,
+        origin: Vec3<R>,
+        dir: Vec3<R>,
+        target: Vec3<R>,
+        stats: &mut Stats,
+        last: Option<&mut u32>,
+    ) -> Rgb<R> {
+        let dist = (target - origin).dot(dir);
+        if !(dist > R::ZERO) {
+            return Rgb::WHITE;
+        }
+        stats.shadow_rays += 1;
+        if self.occluded(&Ray::new(origin, dir), dist, last) {
+            Rgb::BLACK
+        } else {
+            Rgb::WHITE
+        }
     }
 
     /// True if anything lies along `ray` before `t_max`; stops at the first hit found.
@@ -1193,6 +1317,40 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             None => false,
         }
     }
+}
+
+/// A sample's radiance as the trace returns it: counted if saturated, and black (counted) if not finite.
+#[inline(always)]
+fn finish_sample<R: Real>(radiance: Rgb<R>, stats: &mut Stats) -> Rgb<R> {
+    if radiance.r.is_saturated() || radiance.g.is_saturated() || radiance.b.is_saturated() {
+        stats.saturations += 1;
+    }
+    if radiance.is_finite() {
+        radiance
+    } else {
+        stats.non_finite_samples += 1;
+        Rgb::BLACK
+    }
+}
+
+/// The mirror reflection of `ray` at hit `h`, from an origin offset off the surface: about the shading
+/// normal `nsf`; where that would send the ray into the surface (smooth normals at grazing angles), the
+/// part below the geometric tangent plane is folded back above it, so the direction stays continuous
+/// across the switch and neighbouring facets agree. `nf` is the geometric normal on the side the ray
+/// arrives from and `c1 = -d . nf`.
+#[inline(always)]
+fn mirror_ray<R: Real>(ray: &Ray<R>, h: &Hit<R>, nf: Vec3<R>, nsf: Vec3<R>, c1: R) -> Ray<R> {
+    let cs = -ray.d.dot(nsf);
+    let smooth = reflect(ray.d, nsf, cs);
+    let below = smooth.dot(nf);
+    let dir = if below > R::ZERO {
+        smooth
+    } else {
+        (smooth - nf * (below * R::TWO))
+            .try_normalize()
+            .unwrap_or_else(|| reflect(ray.d, nf, c1))
+    };
+    Ray::new(offset_ray_origin(h.p, h.p_error, h.n, dir), dir)
 }
 
 /// `s^e` for a Phong exponent: whole exponents up to 65535 (the usual case) by repeated squaring, which

@@ -132,14 +132,18 @@ fn example_scenes() -> Vec<String> {
 }
 
 fn analysis_changes_nothing<R: Real>(scene: &str) -> Features {
-    let ((on, _), analysed) = render_with::<R>(scene, 40, 30, |r| r.set_scene_analysis(true));
-    let ((off, _), all) = render_with::<R>(scene, 40, 30, |r| r.set_scene_analysis(false));
+    let ((on, s_on), analysed) = render_with::<R>(scene, 40, 30, |r| r.set_scene_analysis(true));
+    let ((off, s_off), all) = render_with::<R>(scene, 40, 30, |r| r.set_scene_analysis(false));
     assert_eq!(all, Features::ALL, "{scene}");
     assert!(
         on == off,
         "{scene} ({}): specialising the trace to the scene changed the image",
         R::NAME
     );
+    if !analysed.refraction {
+        // Traced as a chain, without the ray stack: it counts what the stack's trace counts.
+        assert_eq!(s_on, s_off, "{scene} ({})", R::NAME);
+    }
     analysed
 }
 
