@@ -729,19 +729,10 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         // At most `max_depth + 1 <= 256` segments: the ray limit cannot be reached.
         loop {
             let Some((h, obj)) = self.intersect(&ray, R::INFINITY) else {
-                radiance += match &scene.sky {
-                    None => beta * scene.background,
-                    Some(sky) => beta * (scene.background + sky.radiance(ray.d)),
-                };
+                radiance += beta * self.escaped(&ray);
                 break;
             };
-            if h.t.is_saturated()
-                || h.p.x.is_saturated()
-                || h.p.y.is_saturated()
-                || h.p.z.is_saturated()
-            {
-                stats.saturations += 1;
-            }
+            count_saturation(&h, stats);
             if beta.is_black() {
                 break;
             }
@@ -751,10 +742,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             } else {
                 &materials[mat_index as usize]
             };
-            let entering = ray.d.dot(h.n) < R::ZERO;
-            let nf = if entering { h.n } else { -h.n };
-            let c1 = -ray.d.dot(nf);
-            let nsf = if entering { h.ns } else { -h.ns };
+            let Arrival { nf, c1, nsf, .. } = Arrival::at(&ray, &h);
             let (lit, reflect_weight) =
                 self.shade::<false>(mat, &h, &ray, nsf, &media, stats, occluders, Rgb::BLACK);
             radiance += lit * beta;
@@ -817,18 +805,9 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                 }
             }
             let Some((h, obj)) = hit else {
-                return match &scene.sky {
-                    None => beta * scene.background,
-                    Some(sky) => beta * (scene.background + sky.radiance(ray.d)),
-                };
+                return beta * self.escaped(&ray);
             };
-            if h.t.is_saturated()
-                || h.p.x.is_saturated()
-                || h.p.y.is_saturated()
-                || h.p.z.is_saturated()
-            {
-                stats.saturations += 1;
-            }
+            count_saturation(&h, stats);
             if beta.is_black() {
                 return Rgb::BLACK;
             }
@@ -838,12 +817,12 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             } else {
                 &materials[mat_index as usize]
             };
-            let entering = ray.d.dot(h.n) < R::ZERO;
-            // Facing normal: on the side the ray arrives from.
-            let nf = if entering { h.n } else { -h.n };
-            let c1 = -ray.d.dot(nf);
-            // Shading normal on the same side (differs from `nf` only on smooth triangles).
-            let nsf = if entering { h.ns } else { -h.ns };
+            let Arrival {
+                entering,
+                nf,
+                c1,
+                nsf,
+            } = Arrival::at(&ray, &h);
 
             // Dielectric interface: which media meet here?
             let mut refracted: Option<(Vec3<R>, R, IorStack<MEDIA>)> = None;
@@ -957,6 +936,15 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                 );
             }
             return radiance;
+        }
+    }
+
+    /// The radiance a ray that hits nothing brings back: the background and the sky in its direction.
+    #[inline(always)]
+    fn escaped(&self, ray: &Ray<R>) -> Rgb<R> {
+        match &self.scene.sky {
+            None => self.scene.background,
+            Some(sky) => self.scene.background + sky.radiance(ray.d),
         }
     }
 
@@ -1316,6 +1304,40 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             }
             None => false,
         }
+    }
+}
+
+/// How a ray meets the surface at hit `h`: the side it arrives from and the normals on that side.
+struct Arrival<R> {
+    /// The ray arrives against the geometric normal (from outside a closed surface).
+    entering: bool,
+    /// Facing geometric normal: on the side the ray arrives from.
+    nf: Vec3<R>,
+    /// `-d . nf`, the cosine of incidence.
+    c1: R,
+    /// Shading normal on the same side (differs from `nf` only on smooth triangles).
+    nsf: Vec3<R>,
+}
+
+impl<R: Real> Arrival<R> {
+    #[inline(always)]
+    fn at(ray: &Ray<R>, h: &Hit<R>) -> Self {
+        let entering = ray.d.dot(h.n) < R::ZERO;
+        let nf = if entering { h.n } else { -h.n };
+        Self {
+            entering,
+            nf,
+            c1: -ray.d.dot(nf),
+            nsf: if entering { h.ns } else { -h.ns },
+        }
+    }
+}
+
+/// Counts a hit whose distance or point saturated the numeric type (fixed point only).
+#[inline(always)]
+fn count_saturation<R: Real>(h: &Hit<R>, stats: &mut Stats) {
+    if h.t.is_saturated() || h.p.x.is_saturated() || h.p.y.is_saturated() || h.p.z.is_saturated() {
+        stats.saturations += 1;
     }
 }
 
