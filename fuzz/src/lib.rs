@@ -303,11 +303,13 @@ pub fn check_work_bound(stats: &Stats, max_depth: u8, lights: usize, what: &str)
 
 /// Renders `scene` (depth capped at [`MAX_RENDER_DEPTH`]) at [`RENDER_SIZE`] with stacks of `RAYS` and
 /// `MEDIA` entries, through a BVH when it has more than `FLAT_LIST_MAX` objects, and checks the pixels
-/// and the work done. Returns the pixels and the statistics.
+/// and the work done; a scene without refraction (traced as a chain) is rendered again with the scene
+/// analysis off (on the ray stack), which must give the same pixels and counters. Returns the pixels and
+/// the statistics.
 ///
 /// # Panics
 /// When a pixel is not finite or negative, when a scene of finite radiance bound yields a non-finite
-/// sample, or when the work exceeds the bound.
+/// sample, when the work exceeds the bound, or when the chain and the stack disagree.
 pub fn render_checked<R: Real, const RAYS: usize, const MEDIA: usize>(
     scene: &Scene<'_, R>,
     what: &str,
@@ -325,10 +327,32 @@ pub fn render_checked<R: Real, const RAYS: usize, const MEDIA: usize>(
     let rays = renderer
         .camera_rays(RENDER_SIZE, RENDER_SIZE)
         .unwrap_or_else(|e| panic!("camera rays ({}): {e}: {what}", R::NAME));
-    let mut stats = Stats::default();
-    let mut pixels = vec![Rgb::<R>::BLACK; (RENDER_SIZE * RENDER_SIZE) as usize];
-    for (y, row) in pixels.chunks_mut(RENDER_SIZE as usize).enumerate() {
-        renderer.render_span(&rays, 0, y as u32, row, &mut stats);
+    let render = |r: &Renderer<'_, '_, R, RAYS, MEDIA>| {
+        let mut stats = Stats::default();
+        let mut pixels = vec![Rgb::<R>::BLACK; (RENDER_SIZE * RENDER_SIZE) as usize];
+        for (y, row) in pixels.chunks_mut(RENDER_SIZE as usize).enumerate() {
+            r.render_span(&rays, 0, y as u32, row, &mut stats);
+        }
+        (pixels, stats)
+    };
+    let (pixels, stats) = render(&renderer);
+    if !renderer.features().refraction {
+        // Traced as a chain; the trace that assumes every feature takes the ray stack, and must
+        // compute the same pixels and count the same work.
+        let mut all = renderer;
+        all.set_scene_analysis(false);
+        let (p, s) = render(&all);
+        assert!(
+            p == pixels,
+            "the chain's pixels differ from the stack's ({}): {what}",
+            R::NAME
+        );
+        assert_eq!(
+            s,
+            stats,
+            "the chain's counts differ from the stack's ({}): {what}",
+            R::NAME
+        );
     }
     for (k, p) in pixels.iter().enumerate() {
         let ok = p.is_finite() && p.r >= R::ZERO && p.g >= R::ZERO && p.b >= R::ZERO;
