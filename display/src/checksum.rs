@@ -108,6 +108,11 @@ where
             return;
         }
         self.next += 1;
+        self.hash_color(color);
+    }
+
+    #[inline(always)]
+    fn hash_color(&mut self, color: C) {
         let raw: u32 = Into::<C::Raw>::into(color).into_inner().into();
         let bytes = C::Raw::BITS_PER_PIXEL.div_ceil(8);
         self.hash.write(&raw.to_le_bytes()[..bytes]);
@@ -142,14 +147,27 @@ where
     where
         I: IntoIterator<Item = C>,
     {
-        let w = area.size.width.max(1) as i32;
-        for (i, c) in colors
-            .into_iter()
-            .take(area.size.width as usize * area.size.height as usize)
-            .enumerate()
-        {
-            let i = i as i32;
-            self.take(area.top_left.x + i % w, area.top_left.y + i / w, c);
+        // Row by row, as `take` per pixel would see them, without a division per pixel: a row that lies
+        // on the display and starts at the next pixel expected is taken whole, in order.
+        let mut colors = colors.into_iter();
+        let (x0, w) = (area.top_left.x, area.size.width);
+        for dy in 0..area.size.height {
+            let y = area.top_left.y.wrapping_add(dy as i32);
+            let in_order = x0 >= 0
+                && y >= 0
+                && x0 as u64 + w as u64 <= self.size.width as u64
+                && y as u64 * self.size.width as u64 + x0 as u64 == self.next;
+            for dx in 0..w {
+                let Some(c) = colors.next() else {
+                    return Ok(());
+                };
+                if in_order {
+                    self.next += 1;
+                    self.hash_color(c);
+                } else {
+                    self.take(x0.wrapping_add(dx as i32), y, c);
+                }
+            }
         }
         Ok(())
     }
@@ -259,6 +277,49 @@ mod tests {
             hash(Rgb::new(0.25f32, 1.0, 3.5)),
             hash(Rgb::new(0.25f32.next_up(), 1.0, 3.5))
         );
+    }
+
+    #[test]
+    fn filling_an_area_takes_its_pixels_as_one_by_one() {
+        // Areas on and off a 7x5 display, in and out of order, with fewer colours than pixels too:
+        // `fill_contiguous` (whole rows at a time) must count and hash as `draw_iter` does per pixel.
+        let mut state = 0x2545_f491_u32;
+        let mut next = |n: u32| {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            state % n
+        };
+        for case in 0..500 {
+            let mut whole = ChecksumDisplay::<Rgb565>::new(Size::new(7, 5));
+            let mut single = whole;
+            for _ in 0..4 {
+                let area = Rectangle::new(
+                    Point::new(next(10) as i32 - 2, next(8) as i32 - 2),
+                    Size::new(next(9), next(4)),
+                );
+                let n = (area.size.width * area.size.height + 2) as usize;
+                let short = next(3) == 0;
+                let colors: std::vec::Vec<Rgb565> = (0..n)
+                    .map(|_| Rgb565::new(next(32) as u8, next(64) as u8, next(32) as u8))
+                    .take(if short { n / 2 } else { n })
+                    .collect();
+                whole
+                    .fill_contiguous(&area, colors.iter().copied())
+                    .unwrap();
+                let (x0, y0, w) = (area.top_left.x, area.top_left.y, area.size.width);
+                let points = (0..area.size.height).flat_map(|dy| {
+                    (0..w).map(move |dx| Point::new(x0 + dx as i32, y0 + dy as i32))
+                });
+                let pixels = points.zip(colors.iter().copied()).map(|(p, c)| Pixel(p, c));
+                single.draw_iter(pixels).unwrap();
+                assert_eq!(
+                    (whole.checksum(), whole.pixels(), whole.out_of_order()),
+                    (single.checksum(), single.pixels(), single.out_of_order()),
+                    "case {case}: {area:?}"
+                );
+            }
+        }
     }
 
     #[test]
