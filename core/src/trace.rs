@@ -140,7 +140,11 @@ const OCCLUDER_SLOTS: usize = 8;
 /// object. It is consulted only in scenes without dielectrics, where every object blocks light and a
 /// shadow ray asks only whether anything lies before the light: a hit on the remembered object answers
 /// that exactly as the whole search would, so the image does not depend on the cache (nor on how the
-/// image is split into spans, which each start with an empty one).
+/// image is split into spans, which each start with an empty one). That holds while the rounding of a
+/// shadow ray's points stays below the size of the objects it passes; beyond that (an `f32` shadow ray
+/// 5.8e8 units long past a 24-unit triangle, `fuzz/regressions/parse_render/nff-huge-sphere-shadow-cache`)
+/// an object's own test can report a hit that the BVH's conservative box test rules out, and the cache
+/// then lets the shadow rays traced before decide that one query.
 #[derive(Clone, Copy)]
 struct Occluders {
     last: [u32; OCCLUDER_SLOTS],
@@ -449,8 +453,9 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
 
     /// Whether a shadow ray through a BVH first tries the object that last blocked the same light in
     /// the same span (the default), in scenes without dielectrics. The image is the same either way (a
-    /// hit on that object answers the query exactly as the whole search would); turning it off only
-    /// measures what the cache saves.
+    /// hit on that object answers the query exactly as the whole search would), except where rounding
+    /// outgrows the objects a shadow ray passes (see `Occluders`); turning it off only measures what the
+    /// cache saves.
     pub fn set_shadow_cache(&mut self, on: bool) {
         self.shadow_cache = on;
     }

@@ -304,7 +304,8 @@ pub fn check_work_bound(stats: &Stats, max_depth: u8, lights: usize, what: &str)
 /// Renders `scene` (depth capped at [`MAX_RENDER_DEPTH`]) at [`RENDER_SIZE`] with stacks of `RAYS` and
 /// `MEDIA` entries, through a BVH when it has more than `FLAT_LIST_MAX` objects, and checks the pixels
 /// and the work done; a scene without refraction (traced as a chain) is rendered again with the scene
-/// analysis off (on the ray stack), which must give the same pixels and counters. Returns the pixels and
+/// analysis off (on the ray stack), which must give the pixels and counters of the chain without the
+/// shadow cache. Returns the pixels and
 /// the statistics.
 ///
 /// # Panics
@@ -338,18 +339,23 @@ pub fn render_checked<R: Real, const RAYS: usize, const MEDIA: usize>(
     let (pixels, stats) = render(&renderer);
     if !renderer.features().refraction {
         // Traced as a chain; the trace that assumes every feature takes the ray stack, and must
-        // compute the same pixels and count the same work.
+        // compute the same pixels and count the same work. The stack's shadow queries never consult the
+        // shadow cache, so the chain is compared without it (see `Renderer::set_shadow_cache` for where
+        // the cache can change a pixel).
+        let mut chain = renderer;
+        chain.set_shadow_cache(false);
+        let (pc, sc) = render(&chain);
         let mut all = renderer;
         all.set_scene_analysis(false);
         let (p, s) = render(&all);
         assert!(
-            p == pixels,
+            p == pc,
             "the chain's pixels differ from the stack's ({}): {what}",
             R::NAME
         );
         assert_eq!(
             s,
-            stats,
+            sc,
             "the chain's counts differ from the stack's ({}): {what}",
             R::NAME
         );
