@@ -248,6 +248,7 @@ fn mix<R: Real>(c: &[Rgb<R>; 2], s: R) -> Rgb<R> {
 
 impl<R: Real> Pattern<R> {
     /// The colour at texture-space point `q`.
+    #[inline]
     pub fn value(&self, q: Vec3<R>) -> Rgb<R> {
         match self {
             Pattern::Uniform(c) => *c,

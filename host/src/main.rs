@@ -723,7 +723,9 @@ fn describe<R: Real>(file: &str, parsed: &LoadedScene<'_, R>, f: Features, bvh: 
     ));
     let mut skipped = Vec::new();
     if !f.refraction {
-        skipped.push("no dielectrics: IOR stack unused, shadow rays stop at the first hit");
+        skipped.push(
+            "no dielectrics: each path traced as a chain, without the ray stack or the IOR stack; shadow rays stop at the first hit",
+        );
     }
     if !f.absorption {
         skipped.push("no absorption: Beer-Lambert never evaluated");

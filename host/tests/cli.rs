@@ -669,7 +669,10 @@ fn info_and_stats_say_what_the_peers_skip() {
     let o = snell(&["info", &example("peers/business-card.snl")]);
     let out = stdout(&o);
     assert!(!out.contains("no sky"), "{out}");
-    assert!(out.contains("no dielectrics: IOR stack unused"), "{out}");
+    assert!(
+        out.contains("no dielectrics: each path traced as a chain, without the ray stack"),
+        "{out}"
+    );
     // The mirror ball's highlight of exponent 1425 is exactly 0 at most of its points: those shadow
     // rays are skipped and counted.
     let dir = tmp("skipped");
