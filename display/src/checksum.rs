@@ -41,6 +41,22 @@ impl Fnv1a {
         }
     }
 
+    /// Adds a 32-bit word in one step, `(h ^ w) * prime`: the FNV-1a step applied to the whole word
+    /// (not FNV-1a of its four bytes). Each step is a bijection of the state for a given word, so two
+    /// sequences that differ in one word always hash differently.
+    ///
+    /// # Examples
+    /// ```
+    /// let (mut a, mut b) = (snell_display::Fnv1a::new(), snell_display::Fnv1a::new());
+    /// a.write_u32(1);
+    /// b.write_u32(2);
+    /// assert_ne!(a.finish(), b.finish());
+    /// ```
+    #[inline]
+    pub fn write_u32(&mut self, w: u32) {
+        self.0 = (self.0 ^ w).wrapping_mul(0x0100_0193);
+    }
+
     /// The hash so far.
     pub const fn finish(&self) -> u32 {
         self.0
@@ -174,8 +190,9 @@ where
 }
 
 /// A [`PixelSink`] that hashes the linear radiance of every pixel, bit for bit (each channel's own bit
-/// pattern, [`Real::to_bit_pattern`], little-endian, 4 bytes for `f32` and fixed point and 8 for `f64`, in
-/// the order the spans arrive), then passes the span on to `inner`. Two renders of one numeric type with
+/// pattern, [`Real::to_bit_pattern`], as 32-bit words by [`Fnv1a::write_u32`]: one for `f32` and fixed
+/// point, the low then the high word for `f64`; in the order the spans arrive), then passes the span on
+/// to `inner`. Two renders of one numeric type with
 /// the same hash computed the same numbers, whatever the target.
 #[derive(Debug)]
 pub struct RadianceChecksum<S> {
@@ -207,10 +224,14 @@ impl<R: Real, S: PixelSink<R>> PixelSink<R> for RadianceChecksum<S> {
     type Error = S::Error;
 
     fn write_span(&mut self, x0: u32, y: u32, pixels: &[Rgb<R>]) -> Result<(), S::Error> {
-        let width = core::mem::size_of::<R>().min(8);
+        let wide = core::mem::size_of::<R>() > 4;
         for p in pixels {
             for v in [p.r, p.g, p.b] {
-                self.hash.write(&v.to_bit_pattern().to_le_bytes()[..width]);
+                let bits = v.to_bit_pattern();
+                self.hash.write_u32(bits as u32);
+                if wide {
+                    self.hash.write_u32((bits >> 32) as u32);
+                }
             }
         }
         self.inner.write_span(x0, y, pixels)
@@ -254,12 +275,13 @@ mod tests {
         }
         let mut want = Fnv1a::new();
         for v in [0.25f32, 1.0, 3.5] {
-            want.write(&v.to_bits().to_le_bytes());
+            want.write_u32(v.to_bits());
         }
         assert_eq!(hash(Rgb::new(0.25f32, 1.0, 3.5)), want.finish());
         let mut want = Fnv1a::new();
         for v in [0.25f64, 1.0, 3.5] {
-            want.write(&v.to_bits().to_le_bytes());
+            want.write_u32(v.to_bits() as u32);
+            want.write_u32((v.to_bits() >> 32) as u32);
         }
         assert_eq!(hash(Rgb::new(0.25f64, 1.0, 3.5)), want.finish());
         let c = Rgb::new(
@@ -269,7 +291,7 @@ mod tests {
         );
         let mut want = Fnv1a::new();
         for bits in [0x4000i32, 0x1_0000, -1] {
-            want.write(&bits.to_le_bytes());
+            want.write_u32(bits as u32);
         }
         assert_eq!(hash(c), want.finish());
         // One bit apart, two hashes.
