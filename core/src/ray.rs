@@ -32,7 +32,7 @@ impl<R: Real> Ray<R> {
 /// the point moves along the geometric normal `n` by `|n| . p_error` and is then rounded away from the
 /// surface, so the offset also survives the rounding of the addition.
 // Inlined into the trace loop, except on ARMv6-M, whose flash cannot hold the copies (see
-// docs/embedded.md, "Changed on 2026-12-15, fifth session").
+// docs/embedded.md, "Changed in the fifth session of 2026-12-15").
 #[cfg_attr(
     not(all(target_arch = "arm", not(target_has_atomic = "32"))),
     inline(always)

@@ -627,7 +627,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     /// True when object `obj` blocks light wherever it is hit: its material (or both materials it
     /// selects between) has no dielectric lobe.
     // Inlined into the trace loop, except on ARMv6-M, whose flash cannot hold the copies (see
-    // docs/embedded.md, "Changed on 2026-12-15, fifth session").
+    // docs/embedded.md, "Changed in the fifth session of 2026-12-15").
     #[cfg_attr(
         not(all(target_arch = "arm", not(target_has_atomic = "32"))),
         inline(always)
@@ -955,8 +955,9 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
 
     /// The light a surface adds at hit `h` before the path throughput: ambient, and Lambert and highlight
     /// light from every unshadowed light ([`Renderer::direct_light`]); and `reflect_weight` (the
-    /// reflected part of a dielectric, if any) with the weights of its mirror lobes added. `nsf` is the shading normal on the side the ray arrives from; `GLASS`
-    /// is whether shadow rays may meet dielectrics (false only where the scene has none).
+    /// reflected part of a dielectric, if any) with the weights of its mirror lobes added. `nsf` is the
+    /// shading normal on the side the ray arrives from; `GLASS` is whether shadow rays may meet
+    /// dielectrics (false only where the scene has none).
     // The hit's shading inputs and the path's state, as `direct_light` takes them.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
@@ -1092,7 +1093,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     // built for this call alone.
     #[allow(clippy::too_many_arguments)]
     // Inlined into the trace loop, except on ARMv6-M, whose flash cannot hold the copies (see
-    // docs/embedded.md, "Changed on 2026-12-15, fifth session").
+    // docs/embedded.md, "Changed in the fifth session of 2026-12-15").
     #[cfg_attr(
         not(all(target_arch = "arm", not(target_has_atomic = "32"))),
         inline(always)
@@ -1148,10 +1149,10 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                 continue;
             }
             let origin = offset_ray_origin(h.p, h.p_error, h.n, l);
-            let last = occluders.last.get_mut(index);
             let tr = if GLASS {
                 self.shadow(origin, l, light.position, media, stats)
             } else {
+                let last = occluders.last.get_mut(index);
                 self.shadow_opaque(origin, l, light.position, stats, last)
             };
             if tr.is_black() {
@@ -1178,7 +1179,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     /// computed it already): the offset is a few units in the last place, so the ray passes the light that
     /// close, and the distance to it is measured along `dir` from wherever the query stands.
     // Inlined into the trace loop, except on ARMv6-M, whose flash cannot hold the copies (see
-    // docs/embedded.md, "Changed on 2026-12-15, fifth session").
+    // docs/embedded.md, "Changed in the fifth session of 2026-12-15").
     #[cfg_attr(
         not(all(target_arch = "arm", not(target_has_atomic = "32"))),
         inline(always)

@@ -165,8 +165,12 @@ where
     {
         // Row by row, as `take` per pixel would see them, without a division per pixel: a row that lies
         // on the display and starts at the next pixel expected is taken whole, in order.
-        let mut colors = colors.into_iter();
         let (x0, w) = (area.top_left.x, area.size.width);
+        if w == 0 {
+            // No pixel, however many rows.
+            return Ok(());
+        }
+        let mut colors = colors.into_iter();
         for dy in 0..area.size.height {
             let y = area.top_left.y.wrapping_add(dy as i32);
             let in_order = x0 >= 0
@@ -342,6 +346,17 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn an_area_without_columns_takes_nothing_at_once() {
+        // Four billion empty rows: nothing to hash, and no walk over the rows either.
+        let mut d = ChecksumDisplay::<Rgb565>::new(Size::new(7, 5));
+        let before = d.checksum();
+        let area = Rectangle::new(Point::zero(), Size::new(0, u32::MAX));
+        d.fill_contiguous(&area, core::iter::repeat(Rgb565::new(1, 2, 3)))
+            .unwrap();
+        assert_eq!((d.checksum(), d.pixels(), d.out_of_order()), (before, 0, 0));
     }
 
     #[test]

@@ -305,8 +305,7 @@ pub fn check_work_bound(stats: &Stats, max_depth: u8, lights: usize, what: &str)
 /// `MEDIA` entries, through a BVH when it has more than `FLAT_LIST_MAX` objects, and checks the pixels
 /// and the work done; a scene without refraction (traced as a chain) is rendered again with the scene
 /// analysis off (on the ray stack), which must give the pixels and counters of the chain without the
-/// shadow cache. Returns the pixels and
-/// the statistics.
+/// shadow cache. Returns the pixels and the statistics.
 ///
 /// # Panics
 /// When a pixel is not finite or negative, when a scene of finite radiance bound yields a non-finite
