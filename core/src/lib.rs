@@ -49,6 +49,7 @@
 #[cfg(feature = "bvh")]
 pub mod bvh;
 pub mod cone;
+pub mod cull;
 pub mod feature;
 #[cfg(feature = "fixed")]
 pub mod fixed;
@@ -71,6 +72,7 @@ pub mod vec3;
 
 #[cfg(feature = "bvh")]
 pub use bvh::{Bvh, BvhError, BvhNode};
+pub use cull::PrimaryCull;
 pub use feature::BuildFeature;
 #[cfg(feature = "fixed")]
 pub use fixed::Fixed;

@@ -369,10 +369,12 @@ impl<'r, 's, 'a, R: Real, const RAYS: usize, const MEDIA: usize>
         let rays = camera
             .grid_rays(width, height, per_pixel, points)
             .map_err(SceneError::Camera)?;
+        let rays = renderer.with_cull(rays);
         let centres = if ANTIALIAS {
-            camera
+            let centres = camera
                 .grid_rays(width, height, per_pixel, GridPoints::Centres)
-                .map_err(SceneError::Camera)?
+                .map_err(SceneError::Camera)?;
+            renderer.with_cull(centres)
         } else {
             rays
         };
@@ -473,7 +475,9 @@ impl<'r, 's, 'a, R: Real, const RAYS: usize, const MEDIA: usize>
     /// The sample at grid point `(x, y)`; `ts` is the span's (see [`TraceScratch`]).
     #[inline]
     fn trace(&self, x: u32, y: u32, stats: &mut Stats, ts: &mut TraceScratch<R>) -> Rgb<R> {
-        self.renderer.trace_in_span(self.rays.ray(x, y), stats, ts)
+        let mask = self.renderer.cull_at(&self.rays, x, y, stats);
+        self.renderer
+            .trace_in_span(self.rays.ray(x, y), stats, ts, mask)
     }
 
     /// The mean of the `side x side` cell centres of pixel `(x, y)`.
@@ -618,11 +622,11 @@ impl<'r, 's, 'a, R: Real, const RAYS: usize, const MEDIA: usize>
                 // The finest square, and an edge (or other detail) in it: its centre too, and
                 // (T + M) / 2, which halves the mean error of a straight edge across the square that
                 // the corners alone make (from a quarter of the square to an eighth).
-                let centre = self.renderer.trace_in_span(
-                    self.centres.ray(cx + i as u32, cy + j as u32),
-                    stats,
-                    ts,
-                );
+                let (gx, gy) = (cx + i as u32, cy + j as u32);
+                let mask = self.renderer.cull_at(&self.centres, gx, gy, stats);
+                let centre = self
+                    .renderer
+                    .trace_in_span(self.centres.ray(gx, gy), stats, ts, mask);
                 for v in c {
                     add(&mut sum, v, w / 2.0);
                 }

@@ -1,11 +1,12 @@
 //! The scene: borrowed storage for objects, materials, lights and textures, plus camera and settings.
 
+use crate::cull::PrimaryCull;
 use crate::material::Material;
 use crate::optics::FresnelModel;
 use crate::ray::Ray;
 use crate::real::{tan_f64, Real};
 use crate::sample::Antialias;
-use crate::setup;
+use crate::setup::{self, F64x3};
 use crate::shape::Shape;
 use crate::texture::{Texture, TriangleUv};
 use crate::vec3::{Rgb, Vec3};
@@ -137,6 +138,8 @@ pub struct CameraRays<R> {
     off_y: R,
     den_x: R,
     den_y: R,
+    /// Which objects each primary ray can meet ([`PrimaryCull::NONE`] unless the renderer set it).
+    cull: PrimaryCull,
 }
 
 impl<R: Real> Camera<R> {
@@ -228,11 +231,39 @@ impl<R: Real> Camera<R> {
             off_y: R::from_u32(off_y),
             den_x: R::from_u32(den_x),
             den_y: R::from_u32(den_y),
+            cull: PrimaryCull::NONE,
         })
     }
 }
 
 impl<R: Real> CameraRays<R> {
+    /// The primary-ray culling these rays carry ([`PrimaryCull::NONE`] from [`Camera::grid_rays`];
+    /// [`Renderer::camera_rays`](crate::Renderer::camera_rays) sets it for its scene).
+    #[inline]
+    pub fn cull(&self) -> &PrimaryCull {
+        &self.cull
+    }
+
+    /// These rays with `cull`.
+    #[inline]
+    pub(crate) fn with_cull(mut self, cull: PrimaryCull) -> Self {
+        self.cull = cull;
+        self
+    }
+
+    /// The camera in `f64`: eye, forward (unit), right and up (scaled to the image plane's half-extents),
+    /// and the offsets and denominators of the grid positions, `(x, y)`.
+    pub(crate) fn frame(&self) -> (F64x3, F64x3, F64x3, F64x3, (f64, f64), (f64, f64)) {
+        (
+            self.eye.to_f64(),
+            self.fwd.to_f64(),
+            self.right.to_f64(),
+            self.up.to_f64(),
+            (self.off_x.to_f64(), self.off_y.to_f64()),
+            (self.den_x.to_f64(), self.den_y.to_f64()),
+        )
+    }
+
     /// The primary ray through grid position `(x, y)`, `y = 0` at the top: the centre of pixel `(x, y)`
     /// for [`Camera::rays`], a cell centre or corner for [`Camera::grid_rays`].
     #[inline]

@@ -15,6 +15,7 @@ use heapless::Vec as HVec;
 
 #[cfg(feature = "bvh")]
 use crate::bvh::Bvh;
+use crate::cull::{ObjectMask, PrimaryCull, RowCull, ALL_OBJECTS};
 use crate::feature::{BuildFeature, DIELECTRICS, IMAGE_TEXTURES, TEXTURES};
 use crate::material::{Lobe, Material, TextureTarget};
 use crate::media::{priority, IorStack};
@@ -71,6 +72,9 @@ pub struct Stats {
     /// Shadow rays not cast because the light's unshadowed contribution at the point is 0: the shadow
     /// ray could not change the image.
     pub shadow_rays_skipped: u64,
+    /// Object tests not made for primary rays: tests of an object whose image window (the projection of
+    /// its bounds, see [`PrimaryCull`]) does not hold the pixel, in scenes searched as a flat list.
+    pub primary_tests_culled: u64,
     /// Pixels whose trace stopped at [`MAX_RAYS_PER_PIXEL`] ray segments with rays still pending (those
     /// are dropped).
     pub ray_limit_hits: u64,
@@ -103,6 +107,7 @@ impl Stats {
         self.crossing_limit_hits += o.crossing_limit_hits;
         self.ray_limit_hits += o.ray_limit_hits;
         self.shadow_rays_skipped += o.shadow_rays_skipped;
+        self.primary_tests_culled += o.primary_tests_culled;
         self.non_finite_samples += o.non_finite_samples;
         self.saturations += o.saturations;
         self.max_ray_stack = self.max_ray_stack.max(o.max_ray_stack);
@@ -368,6 +373,7 @@ pub struct Renderer<'s, 'a, R, const RAYS: usize = 16, const MEDIA: usize = 8> {
     radiance_bound: R,
     skip_dark_lights: bool,
     shadow_cache: bool,
+    primary_culling: bool,
 }
 
 fn finite_non_negative<R: Real>(c: Rgb<R>) -> bool {
@@ -420,6 +426,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             radiance_bound,
             skip_dark_lights: true,
             shadow_cache: true,
+            primary_culling: true,
         })
     }
 
@@ -458,6 +465,14 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     /// cache saves.
     pub fn set_shadow_cache(&mut self, on: bool) {
         self.shadow_cache = on;
+    }
+
+    /// Whether primary rays are tested only against the objects whose image window holds their pixel
+    /// (the default; see [`PrimaryCull`] and [`Stats::primary_tests_culled`]), in scenes searched as a
+    /// flat list. The image is the same either way: turning it off only measures what the culling saves.
+    /// It applies to the rays of [`Renderer::camera_rays`] made after the call.
+    pub fn set_primary_culling(&mut self, on: bool) {
+        self.primary_culling = on;
     }
 
     /// Whether the trace is specialised to what the scene uses (the default): with it off, every ray
@@ -523,10 +538,49 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     /// # Errors
     /// [`SceneError::Camera`] for a degenerate camera or image size.
     pub fn camera_rays(&self, width: u32, height: u32) -> Result<CameraRays<R>, SceneError> {
-        self.scene
+        let rays = self
+            .scene
             .camera
             .rays(width, height)
-            .map_err(SceneError::Camera)
+            .map_err(SceneError::Camera)?;
+        Ok(self.with_cull(rays))
+    }
+
+    /// The windows of `rays` for grid row `y`, if they were made for this scene and this renderer culls
+    /// ([`RowCull::NONE`] if not).
+    #[inline]
+    pub(crate) fn row_cull(&self, rays: &CameraRays<R>, y: u32) -> RowCull {
+        let cull = rays.cull();
+        if self.primary_culling && !self.uses_bvh() && cull.applies_to(self.scene.objects) {
+            cull.row(y)
+        } else {
+            RowCull::NONE
+        }
+    }
+
+    /// The objects the primary ray at grid point `(x, y)` of `rays` is tested against; the tests left out
+    /// are counted in `stats`.
+    #[inline]
+    pub(crate) fn cull_at(
+        &self,
+        rays: &CameraRays<R>,
+        x: u32,
+        y: u32,
+        stats: &mut Stats,
+    ) -> ObjectMask {
+        let windows = self.row_cull(rays, y);
+        stats.primary_tests_culled += windows.saved(x, 1);
+        windows.mask(x)
+    }
+
+    /// `rays` with the windows of this scene's objects ([`PrimaryCull`]) when primary rays are culled:
+    /// with culling on, in scenes searched as a flat list.
+    pub(crate) fn with_cull(&self, rays: CameraRays<R>) -> CameraRays<R> {
+        if !self.primary_culling || self.uses_bvh() {
+            return rays;
+        }
+        let cull = PrimaryCull::new(&rays, self.scene.objects);
+        rays.with_cull(cull)
     }
 
     /// Renders pixels `x0..x0 + out.len()` of row `y`, one ray through each pixel position of `rays`
@@ -541,8 +595,12 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     ) {
         let mut scratch = TraceScratch::new();
         let row = rays.row(y);
+        let windows = self.row_cull(rays, y);
+        stats.primary_tests_culled += windows.saved(x0, out.len() as u32);
         for (i, px) in out.iter_mut().enumerate() {
-            *px = self.trace_with(row.ray(x0 + i as u32), stats, &mut NoObserver, &mut scratch);
+            let x = x0 + i as u32;
+            let mask = windows.mask(x);
+            *px = self.trace_with(row.ray(x), stats, &mut NoObserver, &mut scratch, mask);
             stats.pixels += 1;
         }
     }
@@ -591,6 +649,29 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     #[inline]
     pub fn intersect(&self, ray: &Ray<R>, t_max: R) -> Option<(Hit<R>, usize)> {
         self.intersect_until(ray, t_max, &|_| false)
+    }
+
+    /// The nearest hit of a primary ray among the objects of `mask` (bit `i` for object `i`; see
+    /// [`PrimaryCull`]); [`Renderer::intersect`] when `mask` holds every object. A BVH ignores `mask`.
+    #[inline]
+    fn intersect_primary(&self, ray: &Ray<R>, mask: ObjectMask) -> Option<(Hit<R>, usize)> {
+        if mask == ALL_OBJECTS || self.uses_bvh() {
+            return self.intersect(ray, R::INFINITY);
+        }
+        let objects = self.scene.objects;
+        let mut best: Option<(Candidate<R>, usize)> = None;
+        let mut t_max = R::INFINITY;
+        // A mask other than every object comes from `PrimaryCull`, for at most 32 objects.
+        for (i, o) in objects.iter().enumerate().take(32) {
+            if (mask >> i) & 1 == 0 {
+                continue;
+            }
+            if let Some(c) = o.shape.candidate(ray, t_max) {
+                t_max = c.t();
+                best = Some((c, i));
+            }
+        }
+        best.and_then(|(c, i)| Some((objects[i].shape.complete(ray, c)?, i)))
     }
 
     /// [`Renderer::intersect`] that stops at the first hit on an object for which `stop(index)` holds
@@ -647,22 +728,26 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
 
     /// Traces one primary ray and returns its radiance (finite, not negative).
     pub fn trace<O: PathObserver<R>>(&self, ray: Ray<R>, stats: &mut Stats, obs: &mut O) -> Rgb<R> {
-        self.trace_with(ray, stats, obs, &mut TraceScratch::new())
+        self.trace_with(ray, stats, obs, &mut TraceScratch::new(), ALL_OBJECTS)
     }
 
     /// [`Renderer::trace`] for the samples of a span, which share `scratch` (the shadow cache of the
     /// samples traced before it).
     #[inline]
+    ///
+    /// The primary ray is tested against the objects of `mask` only.
     pub(crate) fn trace_in_span(
         &self,
         ray: Ray<R>,
         stats: &mut Stats,
         scratch: &mut TraceScratch<R>,
+        mask: ObjectMask,
     ) -> Rgb<R> {
-        self.trace_with(ray, stats, &mut NoObserver, scratch)
+        self.trace_with(ray, stats, &mut NoObserver, scratch, mask)
     }
 
-    /// [`Renderer::trace`] with the scratch of the samples traced before it.
+    /// [`Renderer::trace`] with the scratch of the samples traced before it, the primary ray tested
+    /// against the objects of `mask` only.
     #[inline(always)]
     fn trace_with<O: PathObserver<R>>(
         &self,
@@ -670,11 +755,12 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         stats: &mut Stats,
         obs: &mut O,
         scratch: &mut TraceScratch<R>,
+        mask: ObjectMask,
     ) -> Rgb<R> {
         if self.refracts() {
-            self.trace_stack(ray, stats, obs, scratch)
+            self.trace_stack(ray, stats, obs, scratch, mask)
         } else {
-            self.trace_chain(ray, stats, scratch)
+            self.trace_chain(ray, stats, scratch, mask)
         }
     }
 
@@ -685,6 +771,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         stats: &mut Stats,
         obs: &mut O,
         scratch: &mut TraceScratch<R>,
+        mask: ObjectMask,
     ) -> Rgb<R> {
         let mut stack: RayStack<R, RAYS, MEDIA> = HVec::new();
         // Capacity is at least 1, so the primary ray always fits.
@@ -709,7 +796,9 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                 RayKind::Reflection => stats.reflection_rays += 1,
                 RayKind::Refraction => stats.refraction_rays += 1,
             }
-            radiance += self.trace_segment(p, &mut stack, stats, obs, scratch);
+            // The primary ray is the first popped: only its first query is culled.
+            let first = if segments == 1 { mask } else { ALL_OBJECTS };
+            radiance += self.trace_segment(p, &mut stack, stats, obs, scratch, first);
         }
         finish_sample(radiance, stats)
     }
@@ -719,7 +808,13 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     /// inside a medium. The same arithmetic in the same order as the stack's trace (the same radiance bit
     /// for bit, the same [`Stats`]); there is nothing to tell a [`PathObserver`], which hears only of
     /// dielectric interfaces and absorbing segments.
-    fn trace_chain(&self, ray: Ray<R>, stats: &mut Stats, scratch: &mut TraceScratch<R>) -> Rgb<R> {
+    fn trace_chain(
+        &self,
+        ray: Ray<R>,
+        stats: &mut Stats,
+        scratch: &mut TraceScratch<R>,
+        mask: ObjectMask,
+    ) -> Rgb<R> {
         let scene = self.scene;
         let materials = scene.materials;
         let TraceScratch { occluders, shaded } = scratch;
@@ -733,7 +828,12 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         stats.primary_rays += 1;
         // At most `max_depth + 1 <= 256` segments: the ray limit cannot be reached.
         loop {
-            let Some((h, obj)) = self.intersect(&ray, R::INFINITY) else {
+            let hit = if depth == 0 {
+                self.intersect_primary(&ray, mask)
+            } else {
+                self.intersect(&ray, R::INFINITY)
+            };
+            let Some((h, obj)) = hit else {
                 radiance += beta * self.escaped(&ray);
                 break;
             };
@@ -781,10 +881,12 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         stats: &mut Stats,
         obs: &mut O,
         scratch: &mut TraceScratch<R>,
+        first: ObjectMask,
     ) -> Rgb<R> {
         let scene = self.scene;
         let materials = scene.materials;
         let mut ray = p.ray;
+        let mut mask = first;
         let mut media = p.media;
         let mut beta = p.beta;
         let mut crossings = 0u32;
@@ -792,7 +894,12 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         // stack).
         let TraceScratch { occluders, shaded } = scratch;
         loop {
-            let hit = self.intersect(&ray, R::INFINITY);
+            let hit = if mask == ALL_OBJECTS {
+                self.intersect(&ray, R::INFINITY)
+            } else {
+                self.intersect_primary(&ray, mask)
+            };
+            mask = ALL_OBJECTS;
             // Without refraction no path enters a medium.
             let current = if self.refracts() {
                 media.current(materials)

@@ -588,6 +588,7 @@ fn format_stats(
          rays: primary {}, reflection {}, refraction {}, shadow {}\n\
          pruned: by depth {}, by contribution {}\n\
          skipped: {} shadow rays toward lights that could add nothing ({:.1}% of {} wanted)\n\
+         culled: {} object tests of primary rays outside the objects' image windows ({:.3} per pixel)\n\
          media: false interfaces {}, total internal reflections {}, unmatched exits {}\n\
          stacks: deepest ray stack {}, deepest IOR stack {}\n\
          overflows: ray stack {}, IOR stack {}, crossing limit {}, ray limit {}, non-finite samples {}, \
@@ -604,6 +605,8 @@ fn format_stats(
         s.shadow_rays_skipped,
         percent(s.shadow_rays_skipped, s.shadow_rays_skipped + s.shadow_rays),
         s.shadow_rays_skipped + s.shadow_rays,
+        s.primary_tests_culled,
+        per_pixel(s.primary_tests_culled),
         s.false_interfaces,
         s.total_internal_reflections,
         s.unmatched_exits,
@@ -747,6 +750,11 @@ fn describe<R: Real>(file: &str, parsed: &LoadedScene<'_, R>, f: Features, bvh: 
     }
     if f.refraction {
         skipped.push("shadow rays stop at the first opaque occluder, whichever is nearest");
+    }
+    if !bvh {
+        skipped.push(
+            "objects outside a primary ray's image window: not tested by it (render --stats counts them)",
+        );
     }
     if f.shadows {
         skipped.push(

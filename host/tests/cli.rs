@@ -18,6 +18,15 @@ fn example(name: &str) -> String {
         .to_string()
 }
 
+/// A file of `tests/data` (the workspace's test data).
+fn data(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../tests/data")
+        .join(name)
+        .display()
+        .to_string()
+}
+
 fn tmp(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("snell-cli-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -688,19 +697,49 @@ fn info_and_stats_say_what_the_peers_skip() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let err = stderr(&o);
-    let line = err
-        .lines()
-        .find(|l| l.starts_with("skipped: "))
-        .unwrap_or_else(|| panic!("{err}"));
-    let n: u64 = line["skipped: ".len()..]
-        .split_whitespace()
-        .next()
-        .unwrap()
-        .parse()
-        .unwrap();
+    // The `--stats` line that starts with `label` and the number after it.
+    let stat = |err: &str, label: &str| -> (String, u64) {
+        let line = err
+            .lines()
+            .find(|l| l.starts_with(label))
+            .unwrap_or_else(|| panic!("{err}"));
+        let n = line[label.len()..]
+            .split_whitespace()
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap();
+        (line.to_string(), n)
+    };
+    let (line, n) = stat(&err, "skipped: ");
     assert!(n > 0, "{line}");
     assert!(
         line.contains("shadow rays toward lights that could add nothing"),
         "{line}"
     );
+    // Five objects, searched as a flat list: most of the primary rays' sphere tests are culled.
+    let culled = |err: &str| stat(err, "culled: ").1;
+    let n = culled(&err);
+    assert!(n > 64 * 48 && n < 64 * 48 * 5, "{err}");
+    let o = snell(&["info", &tiny]);
+    assert!(
+        stdout(&o).contains("  objects outside a primary ray's image window: not tested by it"),
+        "{}",
+        stdout(&o)
+    );
+    // A BVH culls by itself: nothing is counted, and info does not claim it.
+    let balls = data("nff/balls2.nff");
+    let o = snell(&[
+        "render",
+        &balls,
+        "-o",
+        png.to_str().unwrap(),
+        "--size",
+        "32x32",
+        "--stats",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(culled(&stderr(&o)), 0, "{}", stderr(&o));
+    let o = snell(&["info", &balls]);
+    assert!(!stdout(&o).contains("image window"), "{}", stdout(&o));
 }

@@ -302,3 +302,100 @@ fn the_shadow_cache_changes_nothing_when_antialiasing() {
         check::<snell_core::Fixed>(scene);
     }
 }
+
+/// The image and counters of `scene` at `w x h` with primary-ray culling on or off, each row through
+/// a [`Sampler`] with `antialias` (the scene's own setting with `None`).
+fn render_culled<R: Real>(
+    scene: &str,
+    w: u32,
+    h: u32,
+    cull: bool,
+    antialias: Option<Antialias<R>>,
+) -> (Vec<[f32; 3]>, Stats) {
+    with_renderer::<R, _>(scene, |mut r| {
+        r.set_primary_culling(cull);
+        let a = antialias.unwrap_or(r.scene().settings.antialias);
+        let sampler = Sampler::new(&r, w, h, a).unwrap();
+        let mut scratch = vec![snell_core::Rgb::<R>::BLACK; sampler.scratch_len()];
+        let mut state = SpanState::new();
+        let mut stats = Stats::default();
+        let mut row = vec![snell_core::Rgb::<R>::BLACK; w as usize];
+        let mut out = Vec::new();
+        for y in 0..h {
+            sampler
+                .render_span(0, y, &mut row, &mut scratch, &mut state, &mut stats)
+                .unwrap();
+            out.extend(row.iter().map(|c| c.to_f32()));
+        }
+        (out, stats)
+    })
+}
+
+/// Culling changes nothing but the count of tests it saves; returns that count.
+fn culling_changes_nothing<R: Real>(scene: &str, antialias: Option<Antialias<R>>) -> u64 {
+    let (w, h) = (40, 30);
+    let (on, s_on) = render_culled::<R>(scene, w, h, true, antialias);
+    let (off, s_off) = render_culled::<R>(scene, w, h, false, antialias);
+    assert!(
+        on == off,
+        "{scene} ({}, {antialias:?}): culling primary rays changed the image",
+        R::NAME
+    );
+    assert_eq!(s_off.primary_tests_culled, 0, "{scene}");
+    let saved = s_on.primary_tests_culled;
+    assert_eq!(
+        Stats {
+            primary_tests_culled: 0,
+            ..s_on
+        },
+        s_off,
+        "{scene} ({}, {antialias:?})",
+        R::NAME
+    );
+    saved
+}
+
+/// Primary rays tested only against the objects whose image window holds their pixel give the image and
+/// counters of rays tested against every object: every example (most are flat lists; the mesh scenes
+/// have BVHs, which cull by themselves) and the flat NFF samples, in f32 and fixed point, f64 on a few,
+/// and the peers with stratified and adaptive sampling.
+#[test]
+fn primary_culling_changes_nothing() {
+    let mut scenes = example_scenes();
+    scenes.push("data/nff/sample.nff".into());
+    let mut culled = 0;
+    for s in &scenes {
+        let f = culling_changes_nothing::<f32>(s, None);
+        let g = culling_changes_nothing::<snell_core::Fixed>(s, None);
+        culled += usize::from(f > 0 && g > 0);
+    }
+    assert!(
+        culled >= 5,
+        "only {culled} of {} scenes culled",
+        scenes.len()
+    );
+    for s in [
+        "../examples/scenes/peers/tinyraytracer.snl",
+        "../examples/scenes/peers/business-card.snl",
+    ] {
+        assert!(culling_changes_nothing::<f64>(s, None) > 0, "{s}");
+    }
+    fn sampled<R: Real>(scene: &str) {
+        for a in [
+            Antialias::Stratified { side: 3 },
+            Antialias::Adaptive {
+                depth: 2,
+                contrast: R::from_f64(1.0 / 255.0),
+            },
+        ] {
+            assert!(culling_changes_nothing::<R>(scene, Some(a)) > 0, "{scene}");
+        }
+    }
+    for s in [
+        "../examples/scenes/peers/business-card.snl",
+        "../examples/scenes/peers/tinyraytracer.snl",
+    ] {
+        sampled::<f32>(s);
+        sampled::<snell_core::Fixed>(s);
+    }
+}
