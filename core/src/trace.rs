@@ -613,6 +613,10 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     ///
     /// # Errors
     /// [`RenderError`] if the camera is degenerate, the buffer has no room for a span or the sink fails.
+    // Not inlined: its frame (the sampler, two sets of camera rays with their culling windows) then
+    // lives while it renders, not through whatever its caller does before (a firmware parses the scene
+    // in the same function; inlined, the frame stacked on the parser's).
+    #[inline(never)]
     pub fn render<S: PixelSink<R>>(
         &self,
         width: u32,
@@ -661,11 +665,13 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         let objects = self.scene.objects;
         let mut best: Option<(Candidate<R>, usize)> = None;
         let mut t_max = R::INFINITY;
-        // A mask other than every object comes from `PrimaryCull`, for at most 32 objects.
-        for (i, o) in objects.iter().enumerate().take(32) {
-            if (mask >> i) & 1 == 0 {
-                continue;
-            }
+        // A mask other than every object comes from `PrimaryCull`, for at most 32 objects: its set
+        // bits are the objects to test, in order.
+        let mut rest = mask;
+        while rest != 0 {
+            let i = rest.trailing_zeros() as usize;
+            rest &= rest - 1;
+            let Some(o) = objects.get(i) else { break };
             if let Some(c) = o.shape.candidate(ray, t_max) {
                 t_max = c.t();
                 best = Some((c, i));

@@ -10,8 +10,9 @@
 //! their effect on caches and frequency remains, and on these machines it is large: a process sharing
 //! the core can slow a render by 40%, so the rounds of one run fall into a fast and a slow group). The
 //! table gives the median of the CPU times and, beside it, the fastest round. Each round also renders each scene on this thread
-//! with every shadow ray cast (no skipping of dark lights) and with every shadow ray searched in full (no
-//! shadow cache), for what each saves.
+//! with every shadow ray cast (no skipping of dark lights), with every shadow ray searched in full (no
+//! shadow cache) and with every primary ray tested against every object (no primary-ray culling), for
+//! what each saves.
 //!
 //! `cargo bench -p snell-host --bench peers [-- --rounds N]` (default 15 rounds).
 
@@ -65,6 +66,7 @@ struct Times {
     cpu: Vec<f64>,
     cpu_noskip: Vec<f64>,
     cpu_nocache: Vec<f64>,
+    cpu_nocull: Vec<f64>,
     pool1: Vec<f64>,
     pool2: Vec<f64>,
     ratio: Vec<f64>,
@@ -116,6 +118,12 @@ fn main() {
                         let cpu2 = thread_cpu();
                         render_here(&full, p.width, p.height);
                         let nocache = ms(thread_cpu() - cpu2);
+                        // The same render testing every primary ray against every object.
+                        let mut every = *r;
+                        every.set_primary_culling(false);
+                        let cpu3 = thread_cpu();
+                        render_here(&every, p.width, p.height);
+                        let nocull = ms(thread_cpu() - cpu3);
                         let opts = |n| RenderOptions {
                             threads: Some(n),
                             progress: false,
@@ -132,6 +140,7 @@ fn main() {
                             t.cpu.push(cpu);
                             t.cpu_noskip.push(noskip);
                             t.cpu_nocache.push(nocache);
+                            t.cpu_nocull.push(nocull);
                             t.pool1.push(pool1);
                             t.pool2.push(pool2);
                             t.ratio.push(pool1 / pool2);
@@ -182,6 +191,21 @@ fn main() {
             full,
             cached,
             cached / full
+        );
+    }
+    println!();
+    println!("| peer | primary-ray object tests culled | CPU time, every primary ray tested against every object | with culling | ratio |");
+    println!("|---|---:|---:|---:|---:|");
+    for (p, t) in PEERS.iter().zip(&mut times) {
+        let (every, culled) = (median(&mut t.cpu_nocull), median(&mut t.cpu));
+        println!(
+            "| {} | {} ({:.2} per pixel) | {:.2} ms | {:.2} ms | {:.2} |",
+            p.name,
+            t.stats.primary_tests_culled,
+            t.stats.primary_tests_culled as f64 / t.stats.pixels.max(1) as f64,
+            every,
+            culled,
+            culled / every
         );
     }
     println!();
