@@ -336,6 +336,24 @@ pub fn render_checked<R: Real, const RAYS: usize, const MEDIA: usize>(
         (pixels, stats)
     };
     let (pixels, stats) = render(&renderer);
+    // Primary rays tested against every object: the same pixels and counts, but for the tests culled.
+    let mut every = renderer;
+    every.set_primary_culling(false);
+    let (pe, se) = render(&every);
+    assert!(
+        pe == pixels,
+        "culling primary rays changed the pixels ({}): {what}",
+        R::NAME
+    );
+    assert_eq!(
+        Stats {
+            primary_tests_culled: 0,
+            ..stats
+        },
+        se,
+        "culling primary rays changed the counts ({}): {what}",
+        R::NAME
+    );
     if !renderer.features().refraction {
         // Traced as a chain; the trace that assumes every feature takes the ray stack, and must
         // compute the same pixels and count the same work. The stack's shadow queries never consult the
