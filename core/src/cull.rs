@@ -91,16 +91,41 @@ impl PrimaryCull {
         if objects.len() > FLAT_LIST_MAX {
             return Self::NONE;
         }
+        // The numeric type matters only here: the rest is `f64` code shared by every type (on a
+        // Cortex-M0 with two types, one copy of it in flash).
+        let mut spheres = [None; FLAT_LIST_MAX];
+        for (s, o) in spheres.iter_mut().zip(objects) {
+            *s = bounding_sphere(o);
+        }
+        let round = R::ROUND_OFF;
+        Self::from_spheres(
+            rays.frame(),
+            (round.relative, round.absolute),
+            &spheres[..objects.len()],
+            (objects.as_ptr() as usize, objects.len()),
+        )
+    }
+
+    /// The windows of the bounding `spheres` (`None`: unbounded) of the objects at `key`, for the
+    /// camera `frame` ([`CameraRays::frame`]) of a type with round-off `(relative, absolute)`.
+    #[inline(never)]
+    fn from_spheres(
+        frame: CameraFrame,
+        round: (f64, f64),
+        spheres: &[Option<(F64x3, f64)>],
+        key: (usize, usize),
+    ) -> Self {
         let mut cull = Self {
-            objects: Some((objects.as_ptr() as usize, objects.len())),
+            objects: Some(key),
             always: 0,
             ..Self::NONE
         };
-        let frame = Frame::new(rays);
-        for (i, o) in objects.iter().enumerate() {
+        let frame = Frame::new(frame, round);
+        for (i, sphere) in spheres.iter().enumerate() {
             let window = frame
                 .as_ref()
-                .and_then(|f| f.window(o))
+                .zip(*sphere)
+                .and_then(|(f, (centre, radius))| f.window(centre, radius))
                 .map(|(x0, x1, y0, y1)| Window {
                     object: i as u8,
                     x0,
@@ -177,6 +202,9 @@ impl RowCull {
     }
 }
 
+/// [`CameraRays::frame`]: eye, forward, right, up, grid offsets and denominators.
+pub(crate) type CameraFrame = (F64x3, F64x3, F64x3, F64x3, (f64, f64), (f64, f64));
+
 /// The camera of [`CameraRays`] in `f64`: an orthonormal frame, the scales of the image plane and the
 /// maps from image coordinates to grid positions.
 struct Frame {
@@ -199,16 +227,15 @@ struct Frame {
 }
 
 impl Frame {
-    fn new<R: Real>(rays: &CameraRays<R>) -> Option<Self> {
-        let (eye, fwd, right, up, off, den) = rays.frame();
+    fn new(frame: CameraFrame, round: (f64, f64)) -> Option<Self> {
+        let (eye, fwd, right, up, off, den) = frame;
         let fwd_len = libm::sqrt(setup::dot(fwd, fwd));
         let sx = libm::sqrt(setup::dot(right, right));
         let sy = libm::sqrt(setup::dot(up, up));
         if !(fwd_len > 0.0 && sx > 0.0 && sy > 0.0) {
             return None;
         }
-        let round = R::ROUND_OFF;
-        let (relative, absolute) = (SAFETY * round.relative, SAFETY * round.absolute);
+        let (relative, absolute) = (SAFETY * round.0, SAFETY * round.1);
         Some(Self {
             eye,
             fwd: setup::scale(fwd, 1.0 / fwd_len),
@@ -229,8 +256,7 @@ impl Frame {
     }
 
     /// The grid window `(x0, x1, y0, y1)` of object `o`, or `None` to test it always.
-    fn window<R: Real>(&self, o: &Object<R>) -> Option<(u32, u32, u32, u32)> {
-        let (centre, radius) = bounding_sphere(o)?;
+    fn window(&self, centre: F64x3, radius: f64) -> Option<(u32, u32, u32, u32)> {
         let w = setup::sub(centre, self.eye);
         let dist = libm::sqrt(setup::dot(w, w));
         let grown = radius

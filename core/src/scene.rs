@@ -1,12 +1,12 @@
 //! The scene: borrowed storage for objects, materials, lights and textures, plus camera and settings.
 
-use crate::cull::PrimaryCull;
+use crate::cull::{CameraFrame, PrimaryCull};
 use crate::material::Material;
 use crate::optics::FresnelModel;
 use crate::ray::Ray;
 use crate::real::{tan_f64, Real};
 use crate::sample::Antialias;
-use crate::setup::{self, F64x3};
+use crate::setup;
 use crate::shape::Shape;
 use crate::texture::{Texture, TriangleUv};
 use crate::vec3::{Rgb, Vec3};
@@ -253,7 +253,7 @@ impl<R: Real> CameraRays<R> {
 
     /// The camera in `f64`: eye, forward (unit), right and up (scaled to the image plane's half-extents),
     /// and the offsets and denominators of the grid positions, `(x, y)`.
-    pub(crate) fn frame(&self) -> (F64x3, F64x3, F64x3, F64x3, (f64, f64), (f64, f64)) {
+    pub(crate) fn frame(&self) -> CameraFrame {
         (
             self.eye.to_f64(),
             self.fwd.to_f64(),

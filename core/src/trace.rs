@@ -655,18 +655,21 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         self.intersect_until(ray, t_max, &|_| false)
     }
 
-    /// The nearest hit of a primary ray among the objects of `mask` (bit `i` for object `i`; see
-    /// [`PrimaryCull`]); [`Renderer::intersect`] when `mask` holds every object. A BVH ignores `mask`.
+    /// The nearest hit of a primary ray among the objects of `mask` (bit `i` for object `i`): a mask of
+    /// [`PrimaryCull`], for a flat list of at most [`FLAT_LIST_MAX`] objects; callers take
+    /// [`Renderer::intersect`] for [`ALL_OBJECTS`]. A BVH ignores `mask`.
     #[inline]
     fn intersect_primary(&self, ray: &Ray<R>, mask: ObjectMask) -> Option<(Hit<R>, usize)> {
-        if mask == ALL_OBJECTS || self.uses_bvh() {
-            return self.intersect(ray, R::INFINITY);
+        // Culling is for flat lists (`Renderer::row_cull` gives a BVH no mask): searched whole.
+        #[cfg(feature = "bvh")]
+        if let Some(bvh) = &self.bvh {
+            return bvh.intersect_until(self.scene.objects, ray, R::INFINITY, &|_| false);
         }
         let objects = self.scene.objects;
+        debug_assert!(mask != ALL_OBJECTS && objects.len() <= FLAT_LIST_MAX);
         let mut best: Option<(Candidate<R>, usize)> = None;
         let mut t_max = R::INFINITY;
-        // A mask other than every object comes from `PrimaryCull`, for at most 32 objects: its set
-        // bits are the objects to test, in order.
+        // The mask's set bits are the objects to test, in order.
         let mut rest = mask;
         while rest != 0 {
             let i = rest.trailing_zeros() as usize;
@@ -834,7 +837,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         stats.primary_rays += 1;
         // At most `max_depth + 1 <= 256` segments: the ray limit cannot be reached.
         loop {
-            let hit = if depth == 0 {
+            let hit = if depth == 0 && mask != ALL_OBJECTS {
                 self.intersect_primary(&ray, mask)
             } else {
                 self.intersect(&ray, R::INFINITY)
