@@ -14,22 +14,26 @@
 # DIVIDE (default 1) renders the scene's view at a size DIVIDE times smaller on each axis (`divide=N` on the
 # firmware's command line), for renders too long to log whole.
 #
-# Runs the firmware as built by scripts/embedded-check.sh (m0: profile size, m4f: release), with
-# `only=SCENE numeric=NUMERIC` on the semihosting command line, so that it renders that one alone. The log
+# Builds and runs the firmware as shipped (m0: profile size, m4f: release, default features: the same build
+# as scripts/embedded-check.sh's m0 and m4f rows; that script builds its m4f-f64 row last, into the same
+# file, so the firmware is always built here first), with `only=SCENE numeric=NUMERIC` on the semihosting
+# command line, so that it renders that one alone; the script fails if nothing was rendered. The log
 # is streamed, never written: QEMU runs about ten times slower while logging. With PCS=FILE, the
 # instructions by block (count, address) are written to FILE too, for llvm-symbolizer (source lines).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 fw=examples/firmware
 case "${1:-}" in
-  m0) elf="$fw/target/thumbv6m-none-eabi/size/snell-qemu"; machine="-cpu cortex-m0 -machine microbit" ;;
-  m4f) elf="$fw/target/thumbv7em-none-eabihf/release/snell-qemu"; machine="-cpu cortex-m4 -machine mps2-an386" ;;
+  m0) target=thumbv6m-none-eabi; profile=size; machine="-cpu cortex-m0 -machine microbit" ;;
+  m4f) target=thumbv7em-none-eabihf; profile=release; machine="-cpu cortex-m4 -machine mps2-an386" ;;
   *) echo "usage: $0 m4f|m0 SCENE NUMERIC [DIVIDE [TOP]]" >&2; exit 2 ;;
 esac
 scene=${2:?scene}
 numeric=${3:?numeric}
 divide=${4:-1}
 top=${5:-30}
+(cd "$fw" && cargo build -q -p snell-qemu --target "$target" --profile "$profile")
+elf="$fw/target/$target/$profile/snell-qemu"
 report=$(mktemp)
 trap 'rm -f "$report"' EXIT
 # shellcheck disable=SC2086
@@ -69,4 +73,10 @@ qemu-system-arm $machine -icount shift=5 -display none -monitor none -serial non
       }
       printf "%14d %5.1f%%  %s\n", total, 100, "all"
     }'
+if ! grep -q "^snell: scene=$scene numeric=$numeric " "$report"; then
+  echo "qemu-profile: the firmware rendered no scene=$scene numeric=$numeric (names: the firmware's" \
+    "scene list in examples/firmware/qemu/src/main.rs; numeric: f32, fixed):" >&2
+  cat "$report" >&2
+  exit 1
+fi
 grep "^snell: scene=" "$report" | tr ' ' '\n' | grep -E "^(scene|numeric|size|render_instructions|instructions_per_pixel)=" | paste -sd' ' -

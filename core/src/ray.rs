@@ -39,9 +39,25 @@ impl<R: Real> Ray<R> {
 )]
 #[cfg_attr(all(target_arch = "arm", not(target_has_atomic = "32")), inline)]
 pub fn offset_ray_origin<R: Real>(p: Vec3<R>, p_error: Vec3<R>, n: Vec3<R>, w: Vec3<R>) -> Vec3<R> {
+    offset_ray_origin_to(p, p_error, n, w.dot(n) < R::ZERO)
+}
+
+/// [`offset_ray_origin`] for a direction on the side of `-n` (`back`) or of `n`: the direction matters
+/// only through that side, so rays that leave a hit to the same side can share one origin.
+#[cfg_attr(
+    not(all(target_arch = "arm", not(target_has_atomic = "32"))),
+    inline(always)
+)]
+#[cfg_attr(all(target_arch = "arm", not(target_has_atomic = "32")), inline)]
+pub fn offset_ray_origin_to<R: Real>(
+    p: Vec3<R>,
+    p_error: Vec3<R>,
+    n: Vec3<R>,
+    back: bool,
+) -> Vec3<R> {
     let d = n.abs().dot(p_error);
     let mut offset = n * d;
-    if w.dot(n) < R::ZERO {
+    if back {
         offset = -offset;
     }
     let po = p + offset;

@@ -20,7 +20,7 @@ use crate::feature::{BuildFeature, DIELECTRICS, IMAGE_TEXTURES, TEXTURES};
 use crate::material::{Lobe, Material, TextureTarget};
 use crate::media::{priority, IorStack};
 use crate::optics::{beer_lambert, reflect, refract, Interface};
-use crate::ray::{offset_ray_origin, Ray};
+use crate::ray::{offset_ray_origin, offset_ray_origin_to, Ray};
 use crate::real::Real;
 use crate::sample::{AntialiasError, SpanState};
 use crate::scene::{powi, CameraError, CameraRays, Scene};
@@ -857,8 +857,18 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                 &materials[mat_index as usize]
             };
             let Arrival { nf, c1, nsf, .. } = Arrival::at(&ray, &h);
-            let (lit, reflect_weight) =
-                self.shade::<false>(mat, &h, &ray, nsf, &media, stats, occluders, Rgb::BLACK);
+            let mut origins = Origins::new(&h);
+            let (lit, reflect_weight) = self.shade::<false>(
+                mat,
+                &h,
+                &ray,
+                nsf,
+                &media,
+                stats,
+                occluders,
+                &mut origins,
+                Rgb::BLACK,
+            );
             radiance += lit * beta;
             if reflect_weight.is_black() {
                 break;
@@ -873,7 +883,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                 stats.pruned_contribution += 1;
                 break;
             }
-            ray = mirror_ray(&ray, &h, nf, nsf, c1);
+            ray = mirror_ray(&ray, nf, nsf, c1, &mut origins);
             beta = next;
             depth += 1;
             stats.reflection_rays += 1;
@@ -1022,13 +1032,23 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                 );
             }
 
-            let (radiance, reflect_weight) =
-                self.shade::<true>(mat, &h, &ray, nsf, &media, stats, occluders, reflect_weight);
+            let mut origins = Origins::new(&h);
+            let (radiance, reflect_weight) = self.shade::<true>(
+                mat,
+                &h,
+                &ray,
+                nsf,
+                &media,
+                stats,
+                occluders,
+                &mut origins,
+                reflect_weight,
+            );
             let radiance = radiance * beta;
 
             // Children: refraction first so that the reflection is traced first (either order is correct).
             if let Some((dir, w, next)) = refracted {
-                let origin = offset_ray_origin(h.p, h.p_error, h.n, dir);
+                let origin = origins.toward(dir);
                 self.push_child(
                     stack,
                     stats,
@@ -1048,7 +1068,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                     stats,
                     p.depth,
                     PendingRay {
-                        ray: mirror_ray(&ray, &h, nf, nsf, c1),
+                        ray: mirror_ray(&ray, nf, nsf, c1, &mut origins),
                         beta: beta * reflect_weight,
                         depth: p.depth.saturating_add(1),
                         kind: RayKind::Reflection,
@@ -1086,6 +1106,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         media: &IorStack<MEDIA>,
         stats: &mut Stats,
         occluders: &mut Occluders,
+        origins: &mut Origins<'_, R>,
         reflect_weight: Rgb<R>,
     ) -> (Rgb<R>, Rgb<R>) {
         let mut radiance = Rgb::BLACK;
@@ -1100,7 +1121,8 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             }
         }
         if self.features.shadows && mat.needs_lights() {
-            radiance += self.direct_light::<GLASS>(mat, h, ray, nsf, media, stats, occluders);
+            radiance +=
+                self.direct_light::<GLASS>(mat, h, ray, nsf, media, stats, occluders, origins);
         }
         (radiance, reflect_weight)
     }
@@ -1224,6 +1246,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         media: &IorStack<MEDIA>,
         stats: &mut Stats,
         occluders: &mut Occluders,
+        origins: &mut Origins<'_, R>,
     ) -> Rgb<R> {
         let mut out = Rgb::BLACK;
         let wo = -ray.d;
@@ -1264,7 +1287,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                 stats.shadow_rays_skipped += 1;
                 continue;
             }
-            let origin = offset_ray_origin(h.p, h.p_error, h.n, l);
+            let origin = origins.toward(l);
             let tr = if GLASS {
                 self.shadow(origin, l, light.position, media, stats)
             } else {
@@ -1477,13 +1500,52 @@ fn finish_sample<R: Real>(radiance: Rgb<R>, stats: &mut Stats) -> Rgb<R> {
     }
 }
 
-/// The mirror reflection of `ray` at hit `h`, from an origin offset off the surface: about the shading
+/// The origins of the rays that leave one hit, off its surface ([`offset_ray_origin`]): one per side of
+/// the surface, formed when a ray first leaves to that side and reused by the rest (a shadow ray and the
+/// mirror reflection usually leave to the same side). The same origins as forming each ray's own.
+struct Origins<'h, R> {
+    h: &'h Hit<R>,
+    /// Towards the geometric normal, and against it.
+    sides: [Option<Vec3<R>>; 2],
+}
+
+impl<'h, R: Real> Origins<'h, R> {
+    #[inline(always)]
+    fn new(h: &'h Hit<R>) -> Self {
+        Self {
+            h,
+            sides: [None; 2],
+        }
+    }
+
+    /// The origin for a ray leaving along `w`. Out of line on the Cortex-M0, whose flash is the tighter
+    /// budget (three call sites per numeric type).
+    #[cfg_attr(
+        not(all(target_arch = "arm", not(target_has_atomic = "32"))),
+        inline(always)
+    )]
+    #[cfg_attr(all(target_arch = "arm", not(target_has_atomic = "32")), inline(never))]
+    fn toward(&mut self, w: Vec3<R>) -> Vec3<R> {
+        let h = self.h;
+        let back = w.dot(h.n) < R::ZERO;
+        *self.sides[back as usize]
+            .get_or_insert_with(|| offset_ray_origin_to(h.p, h.p_error, h.n, back))
+    }
+}
+
+/// The mirror reflection of `ray` at the hit of `origins`, from an origin offset off the surface: about the shading
 /// normal `nsf`; where that would send the ray into the surface (smooth normals at grazing angles), the
 /// part below the geometric tangent plane is folded back above it, so the direction stays continuous
 /// across the switch and neighbouring facets agree. `nf` is the geometric normal on the side the ray
 /// arrives from and `c1 = -d . nf`.
 #[inline(always)]
-fn mirror_ray<R: Real>(ray: &Ray<R>, h: &Hit<R>, nf: Vec3<R>, nsf: Vec3<R>, c1: R) -> Ray<R> {
+fn mirror_ray<R: Real>(
+    ray: &Ray<R>,
+    nf: Vec3<R>,
+    nsf: Vec3<R>,
+    c1: R,
+    origins: &mut Origins<'_, R>,
+) -> Ray<R> {
     let cs = -ray.d.dot(nsf);
     let smooth = reflect(ray.d, nsf, cs);
     let below = smooth.dot(nf);
@@ -1494,7 +1556,7 @@ fn mirror_ray<R: Real>(ray: &Ray<R>, h: &Hit<R>, nf: Vec3<R>, nsf: Vec3<R>, c1: 
             .try_normalize()
             .unwrap_or_else(|| reflect(ray.d, nf, c1))
     };
-    Ray::new(offset_ray_origin(h.p, h.p_error, h.n, dir), dir)
+    Ray::new(origins.toward(dir), dir)
 }
 
 /// `s^e` for a Phong exponent: whole exponents up to 65535 (the usual case) by repeated squaring, which
@@ -1768,5 +1830,59 @@ mod tests {
         #[cfg(feature = "fixed")]
         all::<crate::Fixed>();
         check(0.5f32, f32::NAN);
+    }
+
+    /// The origins a hit shares between its rays are each ray's own [`offset_ray_origin`], whichever side
+    /// and in whichever order the rays leave (seeded; a failure prints its seed), directions in the
+    /// tangent plane (`w . n = 0`, either sign of zero) included.
+    #[test]
+    fn shared_origins_are_each_rays_own() {
+        fn all<R: Real + core::fmt::Debug>(seed: u64) {
+            let mut state = seed;
+            let mut next = move || {
+                // SplitMix64, to [-1, 1).
+                state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+                let mut z = state;
+                z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+                z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+                ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+            };
+            for case in 0..2000 {
+                let v = |next: &mut dyn FnMut() -> f64, scale: f64| {
+                    Vec3::<R>::from_f64([next() * scale, next() * scale, next() * scale])
+                };
+                let Some(n) = v(&mut next, 1.0).try_normalize() else {
+                    continue;
+                };
+                let h = Hit {
+                    t: R::ONE,
+                    p: v(&mut next, 50.0),
+                    n,
+                    ns: n,
+                    uv: (R::ZERO, R::ZERO),
+                    p_error: v(&mut next, 1e-3).abs(),
+                };
+                let mut origins = Origins::new(&h);
+                for ray in 0..6 {
+                    let w = match ray {
+                        4 => Vec3::new(n.y, -n.x, R::ZERO),
+                        5 => -Vec3::new(n.y, -n.x, R::ZERO),
+                        _ => v(&mut next, 1.0),
+                    };
+                    assert_eq!(
+                        origins.toward(w),
+                        offset_ray_origin(h.p, h.p_error, h.n, w),
+                        "seed {seed}, case {case}, ray {ray} ({}): w {w:?}, hit {h:?}",
+                        R::NAME
+                    );
+                }
+            }
+        }
+        let seed = 0x5eed_0001_u64;
+        all::<f32>(seed);
+        #[cfg(feature = "f64")]
+        all::<f64>(seed);
+        #[cfg(feature = "fixed")]
+        all::<crate::Fixed>(seed);
     }
 }
