@@ -23,7 +23,7 @@ HELPERS = {
     "math.rs", "cmp.rs", "option.rs", "range.rs", "index.rs", "iterator.rs", "bit.rs", "uint_macros.rs",
     "int_macros.rs", "num.rs", "ptr.rs", "slice.rs", "array.rs", "const_ptr.rs", "mut_ptr.rs", "traits.rs",
     "accum.rs", "deref.rs", "function.rs", "result.rs", "convert.rs", "methods.rs", "iter.rs", "copied.rs",
-    "map.rs", "sum.rs", "double_ended.rs",
+    "map.rs", "sum.rs", "double_ended.rs", "macros_no_frac.rs",
 }
 
 
