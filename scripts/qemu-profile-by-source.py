@@ -15,6 +15,7 @@ run is counted, start-up, calibration spin and scene parse included: read the re
 import collections
 import json
 import re
+import shutil
 import subprocess
 import sys
 
@@ -43,6 +44,9 @@ def main():
         sys.exit(__doc__)
     pcs, elf, pixels = sys.argv[1], sys.argv[2], int(sys.argv[3])
     top = int(sys.argv[4]) if len(sys.argv) > 4 else 40
+    if shutil.which("llvm-symbolizer") is None:
+        sys.exit("qemu-profile-by-source: llvm-symbolizer is not on PATH (Debian: apt-get install llvm;"
+                 " rustup's llvm-tools do not ship it)")
     rows = [line.split() for line in open(pcs) if line.strip()]
     out = subprocess.run(
         ["llvm-symbolizer", "--obj=" + elf, "--output-style=JSON", "--demangle"],

@@ -337,27 +337,7 @@ mod tests {
     use crate::vec3::Vec3;
     use crate::Fixed;
 
-    /// SplitMix64.
-    struct Rng(u64);
-    impl Rng {
-        fn next(&mut self) -> f64 {
-            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-        }
-        fn range(&mut self, lo: f64, hi: f64) -> f64 {
-            lo + (hi - lo) * self.next()
-        }
-        fn point<R: Real>(&mut self, c: [f64; 3], spread: f64) -> Vec3<R> {
-            Vec3::from_f64([
-                c[0] + self.range(-spread, spread),
-                c[1] + self.range(-spread, spread),
-                c[2] + self.range(-spread, spread),
-            ])
-        }
-    }
+    use crate::test_rng::Rng;
 
     /// A random shape of every kind near `c`, sized up to `size` (small ones to a hundredth of it).
     fn shape<R: Real>(rng: &mut Rng, c: [f64; 3], size: f64) -> Option<Shape<R>> {

@@ -66,6 +66,8 @@ pub mod sample;
 pub mod scene;
 mod setup;
 pub mod shape;
+#[cfg(test)]
+mod test_rng;
 pub mod texture;
 pub mod trace;
 pub mod vec3;

@@ -1838,36 +1838,25 @@ mod tests {
     #[test]
     fn shared_origins_are_each_rays_own() {
         fn all<R: Real + core::fmt::Debug>(seed: u64) {
-            let mut state = seed;
-            let mut next = move || {
-                // SplitMix64, to [-1, 1).
-                state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-                let mut z = state;
-                z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-                z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-                ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-            };
+            let mut rng = crate::test_rng::Rng(seed);
             for case in 0..2000 {
-                let v = |next: &mut dyn FnMut() -> f64, scale: f64| {
-                    Vec3::<R>::from_f64([next() * scale, next() * scale, next() * scale])
-                };
-                let Some(n) = v(&mut next, 1.0).try_normalize() else {
+                let Some(n) = rng.point::<R>([0.0; 3], 1.0).try_normalize() else {
                     continue;
                 };
                 let h = Hit {
                     t: R::ONE,
-                    p: v(&mut next, 50.0),
+                    p: rng.point([0.0; 3], 50.0),
                     n,
                     ns: n,
                     uv: (R::ZERO, R::ZERO),
-                    p_error: v(&mut next, 1e-3).abs(),
+                    p_error: rng.point::<R>([0.0; 3], 1e-3).abs(),
                 };
                 let mut origins = Origins::new(&h);
                 for ray in 0..6 {
                     let w = match ray {
                         4 => Vec3::new(n.y, -n.x, R::ZERO),
                         5 => -Vec3::new(n.y, -n.x, R::ZERO),
-                        _ => v(&mut next, 1.0),
+                        _ => rng.point([0.0; 3], 1.0),
                     };
                     assert_eq!(
                         origins.toward(w),
