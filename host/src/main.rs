@@ -486,7 +486,8 @@ fn render_cmd<R: Real>(job: &Job<'_>) -> Result<(), CliError> {
         let stats = match job.format {
             OutFormat::Png => {
                 let (img, stats) = render_image(&r, w, h, job.opts).map_err(scene_err)?;
-                save_png(job.output, &img.to_srgb8()).map_err(write_err)?;
+                let srgb = snell_host::render::in_pool(job.opts, || img.to_srgb8());
+                save_png(job.output, &srgb).map_err(write_err)?;
                 stats
             }
             OutFormat::Exr | OutFormat::Pfm => {

@@ -32,20 +32,44 @@ pub fn srgb_decode(encoded: f32) -> f32 {
 /// without it from the linear values where the code steps up (computed once from it): a table gives the
 /// code at the start of the value's range of 2^16 bit patterns, and the steps inside that range (at most
 /// a few) are counted.
+#[inline]
 pub fn to_srgb8(linear: f32) -> u8 {
-    // NaN, negative values and zero: code 0, as `srgb_encode` makes them; 1 and above: 255.
-    if linear.is_nan() || linear <= 0.0 {
-        return 0;
+    srgb8_tables().code(linear)
+}
+
+/// [`to_srgb8`]'s tables.
+struct Srgb8Tables {
+    /// `steps[k - 1]`, for each code `k` in 1..=255, is the smallest linear value whose code is at least
+    /// `k` (the code is a non-decreasing function of the value; the tests check that the search agrees
+    /// with the function); `steps[255]` is infinite, so that every search ends by 255.
+    steps: [f32; 256],
+    /// For each range of 2^16 bit patterns below 1 (`0x3f80` of them), the code of its first value.
+    starts: Box<[u8; STARTS]>,
+}
+
+/// The entries of [`Srgb8Tables::starts`]: a power of two, so that an index masked to it needs no
+/// bounds check; those from `1f32.to_bits() >> 16` on are never read.
+const STARTS: usize = 1 << 14;
+
+impl Srgb8Tables {
+    #[inline(always)]
+    fn code(&self, linear: f32) -> u8 {
+        let bits = linear.to_bits();
+        // At or above the bits of 1.0: 1 to +inf give 255; +NaN, and every negative value and NaN (the
+        // sign bit set), 0. Below them, zero and positive values under 1.
+        if bits >= 1f32.to_bits() {
+            return if bits <= f32::INFINITY.to_bits() {
+                255
+            } else {
+                0
+            };
+        }
+        let mut code = self.starts[(bits >> 16) as usize & (STARTS - 1)];
+        while self.steps[usize::from(code)] <= linear {
+            code += 1;
+        }
+        code
     }
-    if linear >= 1.0 {
-        return 255;
-    }
-    let (steps, starts) = srgb8_tables();
-    let mut code = starts[(linear.to_bits() >> 16) as usize] as usize;
-    while code < 255 && steps[code] <= linear {
-        code += 1;
-    }
-    code as u8
 }
 
 /// [`to_srgb8`] by the transfer function itself.
@@ -53,17 +77,22 @@ fn to_srgb8_direct(linear: f32) -> u8 {
     (srgb_encode(linear) * 255.0 + 0.5) as u8
 }
 
-/// For each code `k` in 1..=255, the smallest linear value whose code is at least `k` (the code is a
-/// non-decreasing function of the value; the tests check that the search agrees with the function);
-/// and for each range of 2^16 bit patterns below 1, the code of its first value.
-fn srgb8_tables() -> &'static ([f32; 255], Vec<u8>) {
-    static TABLES: std::sync::OnceLock<([f32; 255], Vec<u8>)> = std::sync::OnceLock::new();
+/// [`to_srgb8`]'s tables, computed on first use.
+fn srgb8_tables() -> &'static Srgb8Tables {
+    static TABLES: std::sync::OnceLock<Srgb8Tables> = std::sync::OnceLock::new();
     TABLES.get_or_init(|| {
-        let steps = srgb8_steps();
-        let starts = (0..1f32.to_bits() >> 16)
-            .map(|b| steps.partition_point(|&t| t <= f32::from_bits(b << 16)) as u8)
-            .collect();
-        (steps, starts)
+        let found = srgb8_steps();
+        let mut steps = [f32::INFINITY; 256];
+        steps[..255].copy_from_slice(&found);
+        let mut starts = Box::new([0u8; STARTS]);
+        for (b, start) in starts
+            .iter_mut()
+            .enumerate()
+            .take((1f32.to_bits() >> 16) as usize)
+        {
+            *start = found.partition_point(|&t| t <= f32::from_bits((b as u32) << 16)) as u8;
+        }
+        Srgb8Tables { steps, starts }
     })
 }
 
@@ -99,13 +128,27 @@ pub struct LinearImage {
 }
 
 impl LinearImage {
-    /// The image as 8-bit sRGB.
+    /// The image as 8-bit sRGB ([`to_srgb8`] of each channel), converted in bands on the current rayon
+    /// pool (the global one, unless called inside another: `snell render` converts on the pool of its
+    /// `--threads`).
     pub fn to_srgb8(&self) -> image::RgbImage {
-        let mut img = image::RgbImage::new(self.width, self.height);
-        for (dst, src) in img.pixels_mut().zip(&self.pixels) {
-            *dst = image::Rgb([to_srgb8(src[0]), to_srgb8(src[1]), to_srgb8(src[2])]);
-        }
-        img
+        use rayon::prelude::*;
+        let tables = srgb8_tables();
+        // Sized by the dimensions, as `RgbImage::new` is, whatever the length of `pixels`.
+        let mut bytes = vec![0u8; self.width as usize * self.height as usize * 3];
+        const BAND: usize = 4096;
+        bytes
+            .par_chunks_mut(3 * BAND)
+            .zip(self.pixels.par_chunks(BAND))
+            .for_each(|(dst, src)| {
+                for (d, s) in dst.chunks_exact_mut(3).zip(src) {
+                    d[0] = tables.code(s[0]);
+                    d[1] = tables.code(s[1]);
+                    d[2] = tables.code(s[2]);
+                }
+            });
+        image::RgbImage::from_raw(self.width, self.height, bytes)
+            .expect("the buffer holds width x height pixels")
     }
 }
 
@@ -193,7 +236,7 @@ mod tests {
         for b in (0..=one).step_by(61) {
             check(f32::from_bits(b));
         }
-        let steps = &srgb8_tables().0;
+        let steps = &srgb8_tables().steps[..255];
         for &t in steps {
             let b = t.to_bits();
             for d in b.saturating_sub(2000)..=(b + 2000).min(one) {
@@ -218,6 +261,30 @@ mod tests {
         assert!(steps.windows(2).all(|w| w[0] < w[1]));
         assert_eq!(to_srgb8(steps[0]), 1);
         assert_eq!(to_srgb8(steps[254]), 255);
+    }
+
+    #[test]
+    fn image_conversion_is_each_pixels_code_in_place() {
+        // More pixels than one band of the parallel conversion, each channel its own value.
+        let (width, height) = (70u32, 65u32);
+        let pixels: Vec<[f32; 3]> = (0..width * height)
+            .map(|i| {
+                let v = i as f32 / (width * height) as f32;
+                [v, 1.0 - v, (v * 7.3).fract() * 1.2 - 0.1]
+            })
+            .collect();
+        let img = LinearImage {
+            width,
+            height,
+            pixels: pixels.clone(),
+        }
+        .to_srgb8();
+        assert_eq!(img.dimensions(), (width, height));
+        for (i, p) in pixels.iter().enumerate() {
+            let (x, y) = (i as u32 % width, i as u32 / width);
+            let want = [to_srgb8(p[0]), to_srgb8(p[1]), to_srgb8(p[2])];
+            assert_eq!(img.get_pixel(x, y).0, want, "pixel ({x}, {y})");
+        }
     }
 
     #[test]

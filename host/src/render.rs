@@ -49,6 +49,16 @@ pub fn render_rows(
     })
 }
 
+/// Runs `f` on a rayon pool of `options.threads` threads (all cores for `None`): the parallel
+/// iterators it runs use that many.
+pub fn in_pool<T: Send>(options: RenderOptions, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(options.threads.unwrap_or(0))
+        .build()
+        .expect("building a rayon thread pool")
+        .install(f)
+}
+
 /// Runs `f(y0, rows, stats)` for every band of `band` rows (the last one may be shorter) of a
 /// `width x height` image of `channels` floats per pixel, `rows` holding the band's rows from `y0`, in
 /// parallel, and adds up the statistics.
@@ -60,10 +70,6 @@ pub fn render_bands(
     options: RenderOptions,
     f: impl Fn(u32, &mut [f32], &mut Stats) + Sync,
 ) -> (FloatImage, Stats) {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(options.threads.unwrap_or(0))
-        .build()
-        .expect("building a rayon thread pool");
     let bar = options.progress.then(|| {
         let bar = ProgressBar::new(height as u64);
         bar.set_style(
@@ -76,7 +82,7 @@ pub fn render_bands(
     let row_len = width as usize * channels;
     let band = band.max(1);
     let mut data = vec![0f32; row_len * height as usize];
-    let stats = pool.install(|| {
+    let stats = in_pool(options, || {
         data.par_chunks_mut((row_len * band as usize).max(1))
             .enumerate()
             .map(|(b, rows)| {
