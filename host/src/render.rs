@@ -70,6 +70,27 @@ pub fn render_bands(
     options: RenderOptions,
     f: impl Fn(u32, &mut [f32], &mut Stats) + Sync,
 ) -> (FloatImage, Stats) {
+    let (data, stats) = bands_of(width, height, channels, band, options, f);
+    (
+        FloatImage {
+            width,
+            height,
+            channels,
+            data,
+        },
+        stats,
+    )
+}
+
+/// [`render_bands`] into a buffer of any element, `per_pixel` of them to a pixel.
+fn bands_of<T: Copy + Default + Send>(
+    width: u32,
+    height: u32,
+    per_pixel: usize,
+    band: u32,
+    options: RenderOptions,
+    f: impl Fn(u32, &mut [T], &mut Stats) + Sync,
+) -> (Vec<T>, Stats) {
     let bar = options.progress.then(|| {
         let bar = ProgressBar::new(height as u64);
         bar.set_style(
@@ -79,9 +100,9 @@ pub fn render_bands(
         );
         bar
     });
-    let row_len = width as usize * channels;
+    let row_len = width as usize * per_pixel;
     let band = band.max(1);
-    let mut data = vec![0f32; row_len * height as usize];
+    let mut data = vec![T::default(); row_len * height as usize];
     let stats = in_pool(options, || {
         data.par_chunks_mut((row_len * band as usize).max(1))
             .enumerate()
@@ -101,15 +122,7 @@ pub fn render_bands(
     if let Some(bar) = bar {
         bar.finish_and_clear();
     }
-    (
-        FloatImage {
-            width,
-            height,
-            channels,
-            data,
-        },
-        stats,
-    )
+    (data, stats)
 }
 
 /// Renders a `width x height` image of linear radiance as 3 floats per pixel, sampled as the scene's
@@ -123,27 +136,15 @@ pub fn render_radiance<R: Real, const RAYS: usize, const MEDIA: usize>(
     height: u32,
     options: RenderOptions,
 ) -> Result<(FloatImage, Stats), SceneError> {
-    let sampler = renderer.sampler(width, height)?;
-    let row_len = width as usize * 3;
-    Ok(render_bands(
-        width,
-        height,
-        3,
-        BAND_ROWS,
-        options,
-        |y0, rows, stats| {
-            let mut scratch = vec![Rgb::<R>::BLACK; sampler.scratch_len()];
-            let mut state = SpanState::new();
-            let mut span = vec![Rgb::<R>::BLACK; width as usize];
-            for (j, row) in rows.chunks_exact_mut(row_len).enumerate() {
-                sampler
-                    .render_span(0, y0 + j as u32, &mut span, &mut scratch, &mut state, stats)
-                    .expect("a whole row of the image, with the scratch it asks for");
-                for (dst, src) in row.chunks_exact_mut(3).zip(&span) {
-                    dst.copy_from_slice(&src.to_f32());
-                }
-            }
+    let (img, stats) = render_image(renderer, width, height, options)?;
+    Ok((
+        FloatImage {
+            width,
+            height,
+            channels: 3,
+            data: img.pixels.into_iter().flatten().collect(),
         },
+        stats,
     ))
 }
 
@@ -158,12 +159,21 @@ pub fn render_image<R: Real, const RAYS: usize, const MEDIA: usize>(
     height: u32,
     options: RenderOptions,
 ) -> Result<(LinearImage, Stats), SceneError> {
-    let (img, stats) = render_radiance(renderer, width, height, options)?;
-    let pixels = img
-        .data
-        .chunks_exact(3)
-        .map(|c| [c[0], c[1], c[2]])
-        .collect();
+    // [`render_radiance`]'s bands, straight into the image's pixels (no float buffer copied after).
+    let sampler = renderer.sampler(width, height)?;
+    let (pixels, stats) = bands_of(width, height, 1, BAND_ROWS, options, |y0, rows, stats| {
+        let mut scratch = vec![Rgb::<R>::BLACK; sampler.scratch_len()];
+        let mut state = SpanState::new();
+        let mut span = vec![Rgb::<R>::BLACK; width as usize];
+        for (j, row) in rows.chunks_exact_mut(width as usize).enumerate() {
+            sampler
+                .render_span(0, y0 + j as u32, &mut span, &mut scratch, &mut state, stats)
+                .expect("a whole row of the image, with the scratch it asks for");
+            for (dst, src) in row.iter_mut().zip(&span) {
+                *dst = src.to_f32();
+            }
+        }
+    });
     Ok((
         LinearImage {
             width,
