@@ -653,21 +653,22 @@ fn describe<R: Real>(file: &str, parsed: &LoadedScene<'_, R>, f: Features, bvh: 
         };
         kinds[k] += 1;
     }
+    // Singular and plural.
     let names = [
-        "spheres",
-        "planes",
-        "triangles",
-        "parallelograms",
-        "disks",
-        "boxes",
-        "cones",
-        "smooth triangles",
+        ("sphere", "spheres"),
+        ("plane", "planes"),
+        ("triangle", "triangles"),
+        ("parallelogram", "parallelograms"),
+        ("disk", "disks"),
+        ("box", "boxes"),
+        ("cone", "cones"),
+        ("smooth triangle", "smooth triangles"),
     ];
     let shapes: Vec<String> = kinds
         .iter()
         .zip(names)
         .filter(|(n, _)| **n > 0)
-        .map(|(n, name)| format!("{n} {name}"))
+        .map(|(&n, (one, many))| format!("{n} {}", if n == 1 { one } else { many }))
         .collect();
     let mut out = String::new();
     out.push_str(&format!("scene: {file}\n"));

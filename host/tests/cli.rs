@@ -167,7 +167,7 @@ fn info_lists_counts_features_and_skipped_work() {
         "{out}"
     );
     assert!(
-        out.contains("objects: 8 (3 spheres, 1 planes, 2 parallelograms, 2 boxes)"),
+        out.contains("objects: 8 (3 spheres, 1 plane, 2 parallelograms, 2 boxes)"),
         "{out}"
     );
 }
