@@ -684,8 +684,11 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     }
 
     /// [`Renderer::intersect`] that stops at the first hit on an object for which `stop(index)` holds
-    /// (see [`Bvh::intersect_until`]).
-    #[inline]
+    /// (see [`Bvh::intersect_until`]). Inlined into every query on the desktop (out of line where LLVM
+    /// chose so, a glass scene's queries each paid a call and the `stop` closure's indirect call); left
+    /// to LLVM on ARM, where inlining it everywhere cost the Cortex-M4F more than it saved.
+    #[cfg_attr(not(target_arch = "arm"), inline(always))]
+    #[cfg_attr(target_arch = "arm", inline)]
     fn intersect_until(
         &self,
         ray: &Ray<R>,
@@ -817,6 +820,9 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     /// inside a medium. The same arithmetic in the same order as the stack's trace (the same radiance bit
     /// for bit, the same [`Stats`]); there is nothing to tell a [`PathObserver`], which hears only of
     /// dielectric interfaces and absorbing segments.
+    // Inlined into the span loops on the desktop: no call and frame per pixel (x86-64: the business card
+    // 1.7% fewer instructions, with `intersect_until` inlined too); left to LLVM on ARM.
+    #[cfg_attr(not(target_arch = "arm"), inline(always))]
     fn trace_chain(
         &self,
         ray: Ray<R>,
