@@ -136,20 +136,24 @@ pub fn render_radiance<R: Real, const RAYS: usize, const MEDIA: usize>(
     height: u32,
     options: RenderOptions,
 ) -> Result<(FloatImage, Stats), SceneError> {
-    let (img, stats) = render_image(renderer, width, height, options)?;
+    let (data, stats) = sampled_bands(renderer, width, height, 3, options, |row, span| {
+        for (dst, src) in row.chunks_exact_mut(3).zip(span) {
+            dst.copy_from_slice(&src.to_f32());
+        }
+    })?;
     Ok((
         FloatImage {
             width,
             height,
             channels: 3,
-            data: img.pixels.into_iter().flatten().collect(),
+            data,
         },
         stats,
     ))
 }
 
 /// Renders a `width x height` image of linear radiance, sampled as the scene's antialiasing setting
-/// says ([`render_radiance`]).
+/// says ([`render_radiance`]), straight into the image's pixels.
 ///
 /// # Errors
 /// [`SceneError`] when the camera cannot produce rays for this size.
@@ -159,21 +163,11 @@ pub fn render_image<R: Real, const RAYS: usize, const MEDIA: usize>(
     height: u32,
     options: RenderOptions,
 ) -> Result<(LinearImage, Stats), SceneError> {
-    // [`render_radiance`]'s bands, straight into the image's pixels (no float buffer copied after).
-    let sampler = renderer.sampler(width, height)?;
-    let (pixels, stats) = bands_of(width, height, 1, BAND_ROWS, options, |y0, rows, stats| {
-        let mut scratch = vec![Rgb::<R>::BLACK; sampler.scratch_len()];
-        let mut state = SpanState::new();
-        let mut span = vec![Rgb::<R>::BLACK; width as usize];
-        for (j, row) in rows.chunks_exact_mut(width as usize).enumerate() {
-            sampler
-                .render_span(0, y0 + j as u32, &mut span, &mut scratch, &mut state, stats)
-                .expect("a whole row of the image, with the scratch it asks for");
-            for (dst, src) in row.iter_mut().zip(&span) {
-                *dst = src.to_f32();
-            }
+    let (pixels, stats) = sampled_bands(renderer, width, height, 1, options, |row, span| {
+        for (dst, src) in row.iter_mut().zip(span) {
+            *dst = src.to_f32();
         }
-    });
+    })?;
     Ok((
         LinearImage {
             width,
@@ -181,5 +175,37 @@ pub fn render_image<R: Real, const RAYS: usize, const MEDIA: usize>(
             pixels,
         },
         stats,
+    ))
+}
+
+/// The sampled radiance of every row, in bands of [`BAND_ROWS`] rows on the pool of `options`, each
+/// row's span stored by `store` into that row's `per_pixel * width` elements.
+fn sampled_bands<R: Real, const RAYS: usize, const MEDIA: usize, T: Copy + Default + Send>(
+    renderer: &Renderer<'_, '_, R, RAYS, MEDIA>,
+    width: u32,
+    height: u32,
+    per_pixel: usize,
+    options: RenderOptions,
+    store: impl Fn(&mut [T], &[Rgb<R>]) + Sync,
+) -> Result<(Vec<T>, Stats), SceneError> {
+    let sampler = renderer.sampler(width, height)?;
+    let row_len = width as usize * per_pixel;
+    Ok(bands_of(
+        width,
+        height,
+        per_pixel,
+        BAND_ROWS,
+        options,
+        |y0, rows, stats| {
+            let mut scratch = vec![Rgb::<R>::BLACK; sampler.scratch_len()];
+            let mut state = SpanState::new();
+            let mut span = vec![Rgb::<R>::BLACK; width as usize];
+            for (j, row) in rows.chunks_exact_mut(row_len).enumerate() {
+                sampler
+                    .render_span(0, y0 + j as u32, &mut span, &mut scratch, &mut state, stats)
+                    .expect("a whole row of the image, with the scratch it asks for");
+                store(row, &span);
+            }
+        },
     ))
 }
