@@ -57,7 +57,9 @@ impl<R: Real> Cone<R> {
         if !(height > R::ZERO && height.is_finite()) {
             return Err(ShapeError::Degenerate);
         }
-        let axis = d * height.recip();
+        // Divided, not scaled by the reciprocal: in fixed point that of a long axis has few significant
+        // bits, and the axis would come out short by as much (0.4% for a length of 250).
+        let axis = Vec3::new(d.x / height, d.y / height, d.z / height);
         // Any unit vector perpendicular to the axis.
         let helper = if axis.x.abs() < R::HALF {
             Vec3::new(R::ONE, R::ZERO, R::ZERO)
@@ -541,6 +543,48 @@ fn root_is_clear<R: Real>(e: &CoefficientErrors, x: &Root) -> bool {
 mod tests {
     use super::*;
     use crate::ray::offset_ray_origin;
+    use crate::test_rng::Rng;
+
+    /// The stored axis is unit and ends at the apex, to within a few roundings, for cones short and long
+    /// (in fixed point, scaling by the reciprocal of a long axis's length once left it 0.4% short at a
+    /// length of 250: the cone's far end, and its bounds, a unit away from where the scene put them).
+    fn axis_reaches_the_apex<R: Real>() {
+        let round = R::ROUND_OFF;
+        for case in 0..500u64 {
+            let seed = 0xc0e5_0000 + case;
+            let mut rng = Rng(seed);
+            let size = libm::pow(10.0, rng.range(-1.0, 3.0));
+            let (base, apex) = (
+                rng.point::<R>([0.0; 3], size),
+                rng.point::<R>([0.0; 3], size),
+            );
+            let Ok(c) = Cone::new(base, R::ONE, apex, R::HALF) else {
+                continue;
+            };
+            let h = c.height.to_f64();
+            // Relative to 1, and for a short axis, to its length's own rounding, relative to the length.
+            let unit = (c.axis.dot(c.axis).to_f64() - 1.0).abs();
+            assert!(
+                unit <= 8.0 * (round.relative + round.absolute * (1.0 + 1.0 / h)),
+                "{}: seed {seed:#x}: |axis|^2 = 1 {unit:+e} at height {h}",
+                R::NAME
+            );
+            let end = (c.base + c.axis * c.height - apex).to_f64();
+            let miss = end[0].abs().max(end[1].abs()).max(end[2].abs());
+            let tol = 8.0 * ((round.relative + round.absolute) * (h + size) + round.absolute);
+            assert!(
+                miss <= tol,
+                "{}: seed {seed:#x}: the axis ends {miss} from the apex at height {h} (at most {tol})",
+                R::NAME
+            );
+        }
+    }
+
+    #[test]
+    fn axis_reaches_the_apex_in_f32_and_fixed_point() {
+        axis_reaches_the_apex::<f32>();
+        axis_reaches_the_apex::<crate::Fixed>();
+    }
 
     #[test]
     fn cylinder_hit_and_normal() {

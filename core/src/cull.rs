@@ -16,6 +16,10 @@
 //! involved. The sphere is therefore grown by 256 times that round-off, as an angle over the distance to
 //! the eye and as a position over the coordinates, a factor of about fifty over the sum of those
 //! bounds; and the window is grown by one grid position on each side for the conversion to integers.
+//! One rounding is not relative to the magnitudes: stored in `R`, the camera's axes are no longer
+//! exactly perpendicular, and with a narrow view (short `right` and `up` vectors) the tilt can exceed
+//! the whole view. The windows are therefore taken in an orthonormal frame made of the stored axes, and
+//! the traced directions' skew from that frame's ideal ones, measured, is added to the angle.
 //! Whatever cannot be bounded this way (a non-finite value, a window beyond `u32`) is tested always.
 
 use crate::real::Real;
@@ -205,8 +209,8 @@ impl RowCull {
 /// [`CameraRays::frame`]: eye, forward, right, up, grid offsets and denominators.
 pub(crate) type CameraFrame = (F64x3, F64x3, F64x3, F64x3, (f64, f64), (f64, f64));
 
-/// The camera of [`CameraRays`] in `f64`: an orthonormal frame, the scales of the image plane and the
-/// maps from image coordinates to grid positions.
+/// The camera of [`CameraRays`] in `f64`: an orthonormal frame made of the stored one, the scales of the
+/// image plane and the maps from image coordinates to grid positions.
 struct Frame {
     eye: F64x3,
     fwd: F64x3,
@@ -227,28 +231,57 @@ struct Frame {
 }
 
 impl Frame {
+    /// The frame of `frame` as stored in a type of round-off `round`. Rounded to that type, `right` and
+    /// `up` are not exactly perpendicular to `fwd` nor to each other (with a narrow field of view, the
+    /// rounding of `up`, a short vector, can tilt it by far more than the view is wide): an orthonormal
+    /// frame `e1, e2, e3` is made of them (Gram-Schmidt, in that order), and the traced direction
+    /// `fwd + right u + up v` is that frame's ideal direction `|fwd| (e1 + sx u e2 + sy v e3)` plus a
+    /// skew `(right . e1) u e1 + ((up . e1) e1 + (up . e2) e2) v`, of length at most
+    /// `|right . e1| + |up . e1| + |up . e2|` for `|u|, |v| <= 1`. Against the ideal direction, at least
+    /// `|fwd|` long, that is an angle of at most `asin(skew / |fwd|)`, below twice `skew / |fwd|` while
+    /// that is under a half (the factor two also covers `u` and `v` rounded just past 1); a frame skewed
+    /// more gets no windows.
     fn new(frame: CameraFrame, round: (f64, f64)) -> Option<Self> {
         let (eye, fwd, right, up, off, den) = frame;
         let fwd_len = libm::sqrt(setup::dot(fwd, fwd));
-        let sx = libm::sqrt(setup::dot(right, right));
-        let sy = libm::sqrt(setup::dot(up, up));
-        if !(fwd_len > 0.0 && sx > 0.0 && sy > 0.0) {
+        if !(fwd_len > 0.0) {
             return None;
         }
+        let e1 = setup::scale(fwd, 1.0 / fwd_len);
+        let r1 = setup::dot(right, e1);
+        let r_perp = setup::sub(right, setup::scale(e1, r1));
+        let sx = libm::sqrt(setup::dot(r_perp, r_perp));
+        if !(sx > 0.0) {
+            return None;
+        }
+        let e2 = setup::scale(r_perp, 1.0 / sx);
+        let (u1, u2) = (setup::dot(up, e1), setup::dot(up, e2));
+        let u_perp = setup::sub(setup::sub(up, setup::scale(e1, u1)), setup::scale(e2, u2));
+        let sy = libm::sqrt(setup::dot(u_perp, u_perp));
+        if !(sy > 0.0) {
+            return None;
+        }
+        let e3 = setup::scale(u_perp, 1.0 / sy);
+        let skew = (r1.abs() + u1.abs() + u2.abs()) / fwd_len;
+        if !(skew < 0.5) {
+            return None;
+        }
+        let (sx, sy) = (sx / fwd_len, sy / fwd_len);
         let (relative, absolute) = (SAFETY * round.0, SAFETY * round.1);
         Some(Self {
             eye,
-            fwd: setup::scale(fwd, 1.0 / fwd_len),
-            right: setup::scale(right, 1.0 / sx),
-            up: setup::scale(up, 1.0 / sy),
+            fwd: e1,
+            right: e2,
+            up: e3,
             sx,
             sy,
             off_x: off.0,
             off_y: off.1,
             den_x: den.0,
             den_y: den.1,
-            // The direction `fwd + right u + up v` (|u|, |v| <= 1) in units of its smallest length, 1.
-            angle: (relative + absolute) * (1.0 + sx + sy),
+            // The rounding of the direction `fwd + right u + up v` (|u|, |v| <= 1) in units of its
+            // smallest length, 1, and the frame's skew.
+            angle: (relative + absolute) * (1.0 + sx + sy) + 2.0 * skew,
             relative,
             absolute,
             eye_size: max_abs(eye),
@@ -358,7 +391,8 @@ mod tests {
     }
 
     /// Every object a primary ray meets is in the ray's mask: random flat scenes of every shape kind, some
-    /// objects tiny, some around, behind or grazing the eye, random cameras, in every numeric type.
+    /// objects tiny, some around, behind or grazing the eye, random cameras (some of very narrow views), in
+    /// every numeric type.
     fn windows_hold_every_hit<R: Real>(cases: u32, spread: f64) {
         let (mut culled, mut windowed_hits) = (0u64, 0u64);
         for case in 0..cases {
@@ -374,7 +408,12 @@ mod tests {
                 rng.range(-spread, spread),
                 rng.range(-spread, spread),
             ];
-            let deg = R::from_f64(rng.range(5.0, 170.0));
+            // Some views narrow (down to a thousandth of a degree), where rounding tilts the stored axes.
+            let deg = R::from_f64(if rng.next() < 0.2 {
+                libm::pow(10.0, rng.range(-3.0, 0.7))
+            } else {
+                rng.range(5.0, 170.0)
+            });
             let camera = Camera {
                 eye: Vec3::from_f64(eye),
                 look_at: Vec3::from_f64(look),

@@ -44,7 +44,7 @@ pub(crate) fn cross(a: F64x3, b: F64x3) -> F64x3 {
 pub(crate) fn try_normalize(a: F64x3) -> Option<F64x3> {
     let l = math::sqrt(dot(a, a));
     if l > 0.0 && l.is_finite() {
-        Some(scale(a, 1.0 / l))
+        Some([a[0] / l, a[1] / l, a[2] / l])
     } else {
         None
     }

@@ -61,17 +61,24 @@ impl<R: Real> Vec3<R> {
     pub fn length(self) -> R {
         R::norm3([self.x, self.y, self.z])
     }
-    /// The vector scaled to unit length; `None` for the zero vector or non-finite input.
-    #[inline]
+    /// The vector scaled to unit length; `None` for the zero vector or non-finite input. Each component
+    /// is divided by the length, so that the result is unit to within a rounding of 1 whatever the
+    /// length (fixed point's reciprocal of a long vector's length has few significant bits: a vector
+    /// 250 long scaled by it would come out 0.4% short). [`Vec3::normalize`], for the vectors of about
+    /// unit length the trace forms, multiplies by the reciprocal.
+    // Out of line: its three divisions, inlined at each of its call sites, cost the Cortex-M0 firmware
+    // 1.3 KB of flash it does not have; the calls are in set-up and once per hit of a smooth triangle.
+    #[inline(never)]
     pub fn try_normalize(self) -> Option<Self> {
         let l = self.length();
         if l > R::ZERO && l.is_finite() {
-            Some(self * l.recip())
+            Some(Self::new(self.x / l, self.y / l, self.z / l))
         } else {
             None
         }
     }
-    /// The vector scaled to unit length. The caller guarantees a non-zero vector.
+    /// The vector scaled to unit length by the reciprocal of its length. The caller guarantees a
+    /// non-zero vector, of a length not far from 1 in fixed point (see [`Vec3::try_normalize`]).
     #[inline(always)]
     pub fn normalize(self) -> Self {
         self * self.length().recip()
@@ -271,5 +278,33 @@ mod tests {
         assert_eq!(x.dot(y), 0.0);
         assert!(Vec3::<f32>::ZERO.try_normalize().is_none());
         assert_eq!(Vec3::new(0.0f32, -3.0, 2.0).max_axis(), 1);
+    }
+
+    /// `try_normalize` gives a unit vector to within a few roundings of 1 at any length, long vectors in
+    /// fixed point included (scaled by their length's reciprocal they came out up to 0.4% short).
+    #[test]
+    fn try_normalize_is_unit_at_every_length() {
+        fn check<R: Real>() {
+            let round = R::ROUND_OFF;
+            for case in 0..2000u64 {
+                let seed = 0x0a17_0000 + case;
+                let mut rng = crate::test_rng::Rng(seed);
+                let size = libm::pow(10.0, rng.range(0.0, 4.0));
+                let v = rng.point::<R>([0.0; 3], size);
+                let Some(n) = v.try_normalize() else {
+                    continue;
+                };
+                let l = v.length().to_f64();
+                let off = (n.dot(n).to_f64() - 1.0).abs();
+                let tol = 8.0 * (round.relative + round.absolute * (1.0 + 1.0 / l));
+                assert!(
+                    off <= tol,
+                    "{}: seed {seed:#x}: |n|^2 = 1 {off:+e} for a vector {l} long (at most {tol:e})",
+                    R::NAME
+                );
+            }
+        }
+        check::<f32>();
+        check::<crate::Fixed>();
     }
 }

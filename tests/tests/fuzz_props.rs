@@ -12,6 +12,11 @@
 #[path = "../../fuzz/src/lib.rs"]
 mod props;
 
+/// The dsl fuzz suites' proptest configuration (`fuzz_config`: a fixed seed unless `PROPTEST_RNG_SEED` is
+/// set).
+#[path = "../../dsl/tests/common/proptest_config.rs"]
+mod proptest_config;
+
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
@@ -262,7 +267,7 @@ fn adversarial_nff() -> impl Strategy<Value = String> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+    #![proptest_config(proptest_config::fuzz_config(256))]
 
     #[test]
     fn mutated_examples_and_spd_scenes_parse_or_fail_located(

@@ -5,6 +5,8 @@
 use snell_core::{Light, Material, Object, Real, Renderer};
 use snell_dsl::{capacities, parse_scene, MaterialName, ParseError, SceneBuffers};
 
+pub mod proptest_config;
+
 /// What a successful parse produced.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Summary {
