@@ -6,7 +6,7 @@ use crate::optics::FresnelModel;
 use crate::ray::Ray;
 use crate::real::{tan_f64, Real};
 use crate::sample::Antialias;
-use crate::setup;
+use crate::setup::{self, F64x3};
 use crate::shape::Shape;
 use crate::texture::{Texture, TriangleUv};
 use crate::vec3::{Rgb, Vec3};
@@ -176,64 +176,85 @@ impl<R: Real> Camera<R> {
         per_pixel: u32,
         points: GridPoints,
     ) -> Result<CameraRays<R>, CameraError> {
-        if width == 0 || height == 0 || per_pixel == 0 {
-            return Err(CameraError::EmptyImage);
-        }
-        // The numerators reach twice the positions across: each must be an exact integer of `R`.
         let max_positions = R::EXACT_INTEGERS / 2;
-        let (nw, nh) = match (width.checked_mul(per_pixel), height.checked_mul(per_pixel)) {
-            (Some(nw), Some(nh)) if nw.max(nh) <= max_positions => (nw, nh),
-            _ => return Err(CameraError::GridTooFine { max_positions }),
+        let fov = match self.fov {
+            FieldOfView::Vertical(deg) => (false, deg.to_f64()),
+            FieldOfView::NffCenters(deg) => (true, deg.to_f64()),
         };
-        // Set-up in f64: it runs once per image.
-        let (eye, at, up) = (self.eye.to_f64(), self.look_at.to_f64(), self.up.to_f64());
-        let fwd = setup::try_normalize(setup::sub(at, eye)).ok_or(CameraError::NoDirection)?;
-        let right = setup::try_normalize(setup::cross(fwd, up)).ok_or(CameraError::BadUp)?;
-        let up = setup::cross(right, fwd);
-        let (w, h) = (width as f64, height as f64);
-        let (sx, sy, den_x, den_y) = match self.fov {
-            FieldOfView::Vertical(deg) => {
-                let deg = deg.to_f64();
-                if !(deg > 0.0 && deg < 180.0) {
-                    return Err(CameraError::BadFov);
-                }
-                let th = tan_f64(deg.to_radians() * 0.5);
-                (th * w / h, th, nw, nh)
-            }
-            FieldOfView::NffCenters(deg) => {
-                let deg = deg.to_f64();
-                if !(deg > 0.0 && deg < 180.0) {
-                    return Err(CameraError::BadFov);
-                }
-                let t = tan_f64(deg.to_radians() * 0.5);
-                // A single row or column looks straight ahead (numerator 0; any non-zero denominator).
-                (
-                    t,
-                    t,
-                    (width - 1).max(1) * per_pixel,
-                    (height - 1).max(1) * per_pixel,
-                )
-            }
-        };
-        if !(sx.is_finite() && sy.is_finite()) {
-            return Err(CameraError::BadFov);
-        }
-        let (off_x, off_y) = match points {
-            GridPoints::Centres => (nw - 1, nh - 1),
-            GridPoints::Corners => (nw, nh),
-        };
+        let view = (self.eye.to_f64(), self.look_at.to_f64(), self.up.to_f64());
+        let (fwd, right, up, off, den) =
+            grid_frame(view, fov, (width, height, per_pixel), points, max_positions)?;
         Ok(CameraRays {
             eye: self.eye,
             fwd: Vec3::from_f64(fwd),
-            right: Vec3::from_f64(setup::scale(right, sx)),
-            up: Vec3::from_f64(setup::scale(up, sy)),
-            off_x: R::from_u32(off_x),
-            off_y: R::from_u32(off_y),
-            den_x: R::from_u32(den_x),
-            den_y: R::from_u32(den_y),
+            right: Vec3::from_f64(right),
+            up: Vec3::from_f64(up),
+            off_x: R::from_u32(off.0),
+            off_y: R::from_u32(off.1),
+            den_x: R::from_u32(den.0),
+            den_y: R::from_u32(den.1),
             cull: PrimaryCull::NONE,
         })
     }
+}
+
+/// [`grid_frame`]'s forward, right and up vectors, offsets and denominators.
+type GridFrame = (F64x3, F64x3, F64x3, (u32, u32), (u32, u32));
+
+/// The set-up of [`Camera::grid_rays`] in `f64`, whatever the numeric type (one copy in flash): from the
+/// eye, look-at point and up vector, the field of view (`true` for NFF's convention, and the angle in
+/// degrees), the image size and cells per pixel side, the unit forward vector, `right` and `up` scaled to
+/// the image plane's half-extents, and the grid's offsets and denominators `(x, y)`.
+#[inline(never)]
+fn grid_frame(
+    (eye, at, up): (F64x3, F64x3, F64x3),
+    (nff, deg): (bool, f64),
+    (width, height, per_pixel): (u32, u32, u32),
+    points: GridPoints,
+    max_positions: u32,
+) -> Result<GridFrame, CameraError> {
+    if width == 0 || height == 0 || per_pixel == 0 {
+        return Err(CameraError::EmptyImage);
+    }
+    // The numerators reach twice the positions across: each must be an exact integer of `R`.
+    let (nw, nh) = match (width.checked_mul(per_pixel), height.checked_mul(per_pixel)) {
+        (Some(nw), Some(nh)) if nw.max(nh) <= max_positions => (nw, nh),
+        _ => return Err(CameraError::GridTooFine { max_positions }),
+    };
+    let fwd = setup::try_normalize(setup::sub(at, eye)).ok_or(CameraError::NoDirection)?;
+    let right = setup::try_normalize(setup::cross(fwd, up)).ok_or(CameraError::BadUp)?;
+    let up = setup::cross(right, fwd);
+    let (w, h) = (width as f64, height as f64);
+    if !(deg > 0.0 && deg < 180.0) {
+        return Err(CameraError::BadFov);
+    }
+    let (sx, sy, den_x, den_y) = if nff {
+        let t = tan_f64(deg.to_radians() * 0.5);
+        // A single row or column looks straight ahead (numerator 0; any non-zero denominator).
+        (
+            t,
+            t,
+            (width - 1).max(1) * per_pixel,
+            (height - 1).max(1) * per_pixel,
+        )
+    } else {
+        let th = tan_f64(deg.to_radians() * 0.5);
+        (th * w / h, th, nw, nh)
+    };
+    if !(sx.is_finite() && sy.is_finite()) {
+        return Err(CameraError::BadFov);
+    }
+    let off = match points {
+        GridPoints::Centres => (nw - 1, nh - 1),
+        GridPoints::Corners => (nw, nh),
+    };
+    Ok((
+        fwd,
+        setup::scale(right, sx),
+        setup::scale(up, sy),
+        off,
+        (den_x, den_y),
+    ))
 }
 
 impl<R: Real> CameraRays<R> {

@@ -655,13 +655,42 @@ impl<R: Real> Spanned<R> {
             || (e0 <= R::ZERO && e1 <= R::ZERO && e2 <= R::ZERO)
     }
 
+    /// Whether the plane hit `corner + q` lies within the triangle's bounding box, grown by its rounding:
+    /// a check on the watertight test, whose edge signs are noise when the ray lies within rounding of
+    /// the planes through its origin and all three edges (a sliver seen nearly edge-on from afar: in
+    /// `f32`, a triangle 2 wide and 10^17 long seen from 4 10^18 away was hit at 14 times its length,
+    /// outside the box that the BVH and the primary-ray culling trust). The point `q = s + d t` (`s` the
+    /// origin relative to the corner) has `t = -(s . n) / (d . n)` off by at most
+    /// `gamma(5) sqrt(3) (|s| + t) / |d . n|` (the condition numbers of the two dot products, times `t`);
+    /// forming `q`, re-projecting it and adding the corner add `gamma(5) |q|` and `gamma(1) (|corner| +
+    /// |q|)`. So each coordinate is within `gamma(8) (3 (|s| + t + 1) / |d . n| + 2 |q| + |corner|)` of
+    /// the exact one (max norms; the 1 for fixed point's absolute roundings). That slack exceeds the edge
+    /// test's own error in distance (about `gamma(5) |a - o| / |d . n|`), so the check never refuses a
+    /// ray the edge test was right to take: shared edges stay watertight.
+    #[inline(never)]
+    fn within_bounds(&self, ray: &Ray<R>, t: R, q: Vec3<R>) -> bool {
+        let den = ray.d.dot(self.normal).abs();
+        let s = (ray.o - self.corner).abs().max_elem();
+        let three = R::TWO + R::ONE;
+        let e = Vec3::splat(R::rounding_error(
+            8,
+            three * (s + t + R::ONE) / den
+                + R::TWO * q.abs().max_elem()
+                + self.corner.abs().max_elem(),
+        ));
+        let [a, b, c] = self.vertices;
+        let (lo, hi) = (a.min(b).min(c) - e, a.max(b).max(c) + e);
+        let p = self.corner + q;
+        p.x >= lo.x && p.y >= lo.y && p.z >= lo.z && p.x <= hi.x && p.y <= hi.y && p.z <= hi.z
+    }
+
     #[inline]
     fn intersect(&self, ray: &Ray<R>, t_max: R, triangle: bool) -> Option<Hit<R>> {
         let (t, q) = plane_hit(ray, self.corner, self.normal, t_max)?;
         let x = q.dot(self.dual_u);
         let y = q.dot(self.dual_v);
         let inside = if triangle {
-            self.watertight_inside(ray)
+            self.watertight_inside(ray) && self.within_bounds(ray, t, q)
         } else {
             x >= R::ZERO && y >= R::ZERO && x <= R::ONE && y <= R::ONE
         };

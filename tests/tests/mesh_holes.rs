@@ -130,3 +130,88 @@ fn rays_through_shared_edges_of_a_distant_fine_mesh_always_hit() {
         );
     }
 }
+
+/// Distance from `p` to the box `[lo, hi]`, in `f64`.
+fn box_distance(p: [f64; 3], lo: [f64; 3], hi: [f64; 3]) -> f64 {
+    let mut s = 0.0;
+    for k in 0..3 {
+        let d = (lo[k] - p[k]).max(p[k] - hi[k]).max(0.0);
+        s += d * d;
+    }
+    s.sqrt()
+}
+
+/// A triangle hit lies on the triangle, to within the rounding of a hit at that distance, even where the
+/// watertight edge test cannot tell: slivers (down to 10^-17 of their length wide) seen nearly edge-on
+/// from up to 10^18 lengths away, rays aimed along the long edges' line, past their ends and beside
+/// them. In `f32` a sliver 2 wide and 10^17 long seen from 4 10^18 away was hit at 14 times its length
+/// (the edge signs were noise; `Spanned::within_rounding` now checks them against the hit's own
+/// coordinates). The slack allowed, `2^-10 (t + |o - a| + L)`, is seven times the in-plane rounding of a
+/// hit at an incidence of at least 0.1, which the test keeps to. Seeded; a failure prints its seed.
+#[test]
+fn triangle_hits_lie_on_the_triangle_even_for_distant_slivers() {
+    let (mut hits, mut rays) = (0u64, 0u64);
+    for seed in 0..3000u64 {
+        let mut rng = SplitMix64::new(0x511e_0000 + seed);
+        let len = rng.log_uniform(1e-2, 1e17);
+        let width = len * rng.log_uniform(1e-17, 1.0);
+        let along = rng.unit_vector();
+        let side = {
+            let r = rng.unit_vector();
+            let s = r - along * r.dot(along);
+            s * (1.0 / s.length())
+        };
+        let a = rng.in_unit_ball() * len;
+        let b = a + along * len;
+        let c = a + along * (len * rng.uniform()) + side * width;
+        let Ok(shape) = Shape::triangle(v32(a.to_f64()), v32(b.to_f64()), v32(c.to_f64())) else {
+            continue;
+        };
+        let Some((lo, hi)) = shape.bounds() else {
+            continue;
+        };
+        let (lo, hi) = (lo.to_f64(), hi.to_f64());
+        // The incidence is the stored triangle's: rounded to f32, a sliver's normal can be far from the
+        // intended one.
+        let Shape::Triangle(spanned) = shape else {
+            unreachable!("Shape::triangle makes a triangle")
+        };
+        let normal = Vec3::from_f64(spanned.normal.to_f64());
+        let dist = len * rng.log_uniform(1e-1, 1e18);
+        let eye = a + along * (len * 0.5) + rng.unit_vector() * dist;
+        for _ in 0..32 {
+            // A point on the long edges' line (past either end too), beside it by up to twice the width.
+            let target =
+                a + along * (len * rng.range(-3.0, 4.0)) + side * (width * rng.range(-2.0, 2.0));
+            let Some(d) = v32((target - eye).to_f64()).try_normalize() else {
+                continue;
+            };
+            let dd: Vec3<f64> = Vec3::from_f64(d.to_f64());
+            if dd.dot(normal).abs() < 0.1 {
+                continue;
+            }
+            rays += 1;
+            let ray = Ray::new(v32(eye.to_f64()), d);
+            let Some(h) = shape.intersect(&ray, f32::INFINITY) else {
+                continue;
+            };
+            hits += 1;
+            let p = h.p.to_f64();
+            let off = box_distance(p, lo, hi);
+            let o = ray.o.to_f64();
+            let reach = (0..3)
+                .map(|k| (o[k] - a.to_f64()[k]).abs())
+                .fold(0.0, f64::max);
+            let slack = (h.t as f64 + reach + len) / 1024.0;
+            assert!(
+                off <= slack,
+                "seed {seed}: a triangle {len:e} long and {width:e} wide, seen from {dist:e} away, \
+                 hit {off:e} from its bounds (at most {slack:e}): {ray:?} -> {h:?}"
+            );
+        }
+    }
+    assert!(
+        hits > 1000 && rays > 10 * hits / 9,
+        "{hits} hits of {rays} rays"
+    );
+}
