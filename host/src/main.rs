@@ -483,6 +483,19 @@ fn render_cmd<R: Real>(job: &Job<'_>) -> Result<(), CliError> {
                 job.output.display()
             ))
         };
+        // The buffers alive at the peak, in bytes a pixel: PNG the float image and its 8-bit copy; EXR
+        // the float image, its RGB copy and the encoder's; PFM the float image.
+        let channels = if job.format == OutFormat::Png {
+            3
+        } else {
+            job.aov.channels()
+        } as u64;
+        let per_pixel = match job.format {
+            OutFormat::Png => 15,
+            OutFormat::Exr => 4 * channels + 24,
+            OutFormat::Pfm => 4 * channels,
+        };
+        check_memory(file, w, h, per_pixel)?;
         let stats = match job.format {
             OutFormat::Png => {
                 let (img, stats) = render_image(&r, w, h, job.opts).map_err(scene_err)?;
@@ -516,6 +529,20 @@ fn render_cmd<R: Real>(job: &Job<'_>) -> Result<(), CliError> {
     })
 }
 
+/// An error unless `per_pixel` bytes for each pixel of a `width x height` image can be allocated
+/// ([`snell_host::render::can_allocate`]).
+fn check_memory(file: &str, width: u32, height: u32, per_pixel: u64) -> Result<(), CliError> {
+    let bytes = u64::from(width) * u64::from(height) * per_pixel;
+    if snell_host::render::can_allocate(bytes) {
+        return Ok(());
+    }
+    Err(CliError::new(format!(
+        "{file}: error: a {width}x{height} image needs {:.1} GiB of memory to render and write, \
+         more than this machine can allocate",
+        bytes as f64 / (1u64 << 30) as f64
+    )))
+}
+
 /// A panel's colour type, for `--display`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 enum DisplayArg {
@@ -538,6 +565,7 @@ where
         let r = accel.renderer(file, &scene)?;
         let (w, h) = job.size.unwrap_or((parsed.width, parsed.height));
         let start = std::time::Instant::now();
+        check_memory(file, w, h, 3)?;
         let mut bytes = vec![0u8; w as usize * h as usize * 3];
         let mut panel = snell_display::Rgb888Framebuffer::<C>::new(w, h, &mut bytes)
             .ok_or_else(|| CliError::new(format!("{file}: error: image too large")))?;

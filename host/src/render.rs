@@ -49,6 +49,18 @@ pub fn render_rows(
     })
 }
 
+/// Whether `bytes` of memory can be reserved now: a preflight for an image's buffers, so that a size the
+/// machine cannot hold gets an error instead of the allocation failure's abort. The reservation is
+/// released at once and its pages are never touched, so it costs nothing; under Linux's default
+/// (heuristic) overcommit it fails for more than the machine's memory and swap.
+pub fn can_allocate(bytes: u64) -> bool {
+    let Ok(n) = usize::try_from(bytes) else {
+        return false;
+    };
+    let mut v: Vec<u8> = Vec::new();
+    v.try_reserve_exact(n).is_ok()
+}
+
 /// Runs `f` on a rayon pool of `options.threads` threads (all cores for `None`): the parallel
 /// iterators it runs use that many.
 pub fn in_pool<T: Send>(options: RenderOptions, f: impl FnOnce() -> T + Send) -> T {
@@ -208,4 +220,17 @@ fn sampled_bands<R: Real, const RAYS: usize, const MEDIA: usize, T: Copy + Defau
             }
         },
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn can_allocate_what_fits_and_refuses_what_no_machine_has() {
+        assert!(can_allocate(1 << 20));
+        // 4 EiB: past any x86-64 or AArch64 address space.
+        assert!(!can_allocate(1 << 62));
+        assert!(!can_allocate(u64::MAX));
+    }
 }

@@ -743,3 +743,39 @@ fn info_and_stats_say_what_the_peers_skip() {
     let o = snell(&["info", &balls]);
     assert!(!stdout(&o).contains("image window"), "{}", stdout(&o));
 }
+
+/// An image larger than the machine can hold is refused before anything is allocated, with a clear
+/// error and no file, instead of the allocation failure's abort: run under an address-space limit of
+/// 3 GB (`ulimit -v`), a 32768x32768 PNG (15 GiB of buffers) and panel image (3 GiB) are refused.
+#[cfg(target_os = "linux")]
+#[test]
+fn an_image_too_large_for_memory_is_a_clear_error() {
+    let dir = tmp("too-large");
+    let out = dir.join("big.png");
+    for extra in [&[][..], &["--display", "rgb565"][..]] {
+        let mut args = vec![
+            "render".to_string(),
+            example("spheres.snl"),
+            "--size".into(),
+            "32768x32768".into(),
+            "-o".into(),
+            out.display().to_string(),
+        ];
+        args.extend(extra.iter().map(|s| s.to_string()));
+        let o = Command::new("sh")
+            .arg("-c")
+            .arg("ulimit -v 3000000 && exec \"$0\" \"$@\"")
+            .arg(env!("CARGO_BIN_EXE_snell"))
+            .args(&args)
+            .output()
+            .expect("running snell under sh");
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{extra:?}: {err}");
+        assert!(
+            err.contains("spheres.snl: error: a 32768x32768 image needs")
+                && err.contains("more than this machine can allocate"),
+            "{extra:?}: {err}"
+        );
+        assert!(!out.exists(), "{extra:?}: an output file was written");
+    }
+}
