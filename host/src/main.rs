@@ -485,11 +485,7 @@ fn render_cmd<R: Real>(job: &Job<'_>) -> Result<(), CliError> {
         };
         // The buffers alive at the peak, in bytes a pixel: PNG the float image and its 8-bit copy; EXR
         // the float image, its RGB copy and the encoder's; PFM the float image.
-        let channels = if job.format == OutFormat::Png {
-            3
-        } else {
-            job.aov.channels()
-        } as u64;
+        let channels = job.aov.channels() as u64;
         let per_pixel = match job.format {
             OutFormat::Png => 15,
             OutFormat::Exr => 4 * channels + 24,

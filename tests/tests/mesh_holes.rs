@@ -145,9 +145,11 @@ fn box_distance(p: [f64; 3], lo: [f64; 3], hi: [f64; 3]) -> f64 {
 /// watertight edge test cannot tell: slivers (down to 10^-17 of their length wide) seen nearly edge-on
 /// from up to 10^18 lengths away, rays aimed along the long edges' line, past their ends and beside
 /// them. In `f32` a sliver 2 wide and 10^17 long seen from 4 10^18 away was hit at 14 times its length
-/// (the edge signs were noise; `Spanned::within_rounding` now checks them against the hit's own
-/// coordinates). The slack allowed, `2^-10 (t + |o - a| + L)`, is seven times the in-plane rounding of a
-/// hit at an incidence of at least 0.1, which the test keeps to. Seeded; a failure prints its seed.
+/// (the edge signs were noise; `Spanned::within_bounds` now checks the hit point against the triangle's
+/// box grown by the plane hit's rounding). The slack allowed here, `2^-10 (t + |o - a| + L)`, is an
+/// independent bound: about 70 times that rounding (`gamma(8) 30 (|s| + t)`, 1.4e-5 (|s| + t) in `f32`)
+/// at an incidence of at least 0.1, which the test keeps to, and far below the misses it catches (the
+/// hit 14 lengths off). Seeded; a failure prints its seed.
 #[test]
 fn triangle_hits_lie_on_the_triangle_even_for_distant_slivers() {
     let (mut hits, mut rays) = (0u64, 0u64);
