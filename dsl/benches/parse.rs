@@ -148,5 +148,50 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+/// The scene language's number reader against the standard library's, on the words of the generated
+/// NFF scene (the SPD programs' `%g`-style literals) and on 17-digit and long literals that leave the
+/// fast path: `cargo bench -p snell-dsl --bench parse -- numbers`.
+fn numbers(c: &mut Criterion) {
+    let src = nff(100_000);
+    let typical: Vec<&str> = src
+        .split_ascii_whitespace()
+        .filter(|w| snell_dsl::parse_decimal(w).is_some())
+        .collect();
+    let mut state = 0x9E37_79B9_7F4A_7C15u64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let long: Vec<String> = (0..typical.len())
+        .map(|k| {
+            let x = f64::from_bits(next() % 0x7FEF_FFFF_FFFF_FFFF);
+            if k % 2 == 0 {
+                format!("{x:.16e}")
+            } else {
+                format!("{x:.40e}")
+            }
+        })
+        .collect();
+    let long: Vec<&str> = long.iter().map(String::as_str).collect();
+    let mut group = c.benchmark_group("numbers");
+    for (name, words) in [("nff-words", &typical), ("17-and-41-digits", &long)] {
+        group.throughput(Throughput::Elements(words.len() as u64));
+        group.bench_function(BenchmarkId::new("parse_decimal", name), |b| {
+            b.iter(|| {
+                words
+                    .iter()
+                    .map(|w| snell_dsl::parse_decimal(w).unwrap())
+                    .sum::<f64>()
+            })
+        });
+        group.bench_function(BenchmarkId::new("std", name), |b| {
+            b.iter(|| words.iter().map(|w| w.parse::<f64>().unwrap()).sum::<f64>())
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench, numbers);
 criterion_main!(benches);

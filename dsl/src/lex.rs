@@ -80,6 +80,15 @@ fn is_non_finite_word(w: &str) -> bool {
         .any(|n| n.eq_ignore_ascii_case(w))
 }
 
+/// A decimal literal's value, correctly rounded: by `core`'s parser with the `fast-float-parse`
+/// feature, else by the crate's own table-free one (the same value; see `decimal.rs`).
+#[cfg(feature = "fast-float-parse")]
+fn read_decimal(w: &str) -> Option<f64> {
+    w.parse().ok()
+}
+#[cfg(not(feature = "fast-float-parse"))]
+use crate::decimal::parse as read_decimal;
+
 /// A finite number (`1`, `-0.5`, `1e-3`, `.5`). `nan`, `inf` and literals too large for `f64` are
 /// errors at the literal, never values.
 pub(crate) fn number(i: &str) -> PResult<'_, f64> {
@@ -95,8 +104,8 @@ pub(crate) fn number(i: &str) -> PResult<'_, f64> {
 /// is not one, `NotFinite` for `nan`, `inf` and literals too large for `f64`.
 pub(crate) fn number_value(w: &str) -> Result<f64, ErrorKind> {
     match decimal(w) {
-        Ok(("", _)) => match w.parse::<f64>() {
-            Ok(v) if v.is_finite() => Ok(v),
+        Ok(("", _)) => match read_decimal(w) {
+            Some(v) if v.is_finite() => Ok(v),
             _ => Err(ErrorKind::NotFinite),
         },
         _ if is_non_finite_word(w) => Err(ErrorKind::NotFinite),
