@@ -149,8 +149,9 @@ fn bench(c: &mut Criterion) {
 }
 
 /// The scene language's number reader against the standard library's, on the words of the generated
-/// NFF scene (the SPD programs' `%g`-style literals) and on 17-digit and long literals that leave the
-/// fast path: `cargo bench -p snell-dsl --bench parse -- numbers`.
+/// NFF scene (the SPD programs' `%g`-style literals), on 17-digit coordinates of a scene's range (the
+/// 128-bit path) and on 17- and 41-digit literals of any scale (mostly the slow path):
+/// `cargo bench -p snell-dsl --bench parse -- numbers`.
 fn numbers(c: &mut Criterion) {
     let src = nff(100_000);
     let typical: Vec<&str> = src
@@ -175,8 +176,20 @@ fn numbers(c: &mut Criterion) {
         })
         .collect();
     let long: Vec<&str> = long.iter().map(String::as_str).collect();
+    // Coordinates as a program prints doubles: 17 significant digits, 10^-3 to 10^4.
+    let printed: Vec<String> = (0..typical.len())
+        .map(|_| {
+            let unit = (next() >> 11) as f64 / (1u64 << 53) as f64;
+            format!("{:.16e}", 10f64.powf(7.0 * unit - 3.0))
+        })
+        .collect();
+    let printed: Vec<&str> = printed.iter().map(String::as_str).collect();
     let mut group = c.benchmark_group("numbers");
-    for (name, words) in [("nff-words", &typical), ("17-and-41-digits", &long)] {
+    for (name, words) in [
+        ("nff-words", &typical),
+        ("17-digits-1e-3-to-1e4", &printed),
+        ("17-and-41-digits-any-scale", &long),
+    ] {
         group.throughput(Throughput::Elements(words.len() as u64));
         group.bench_function(BenchmarkId::new("parse_decimal", name), |b| {
             b.iter(|| {

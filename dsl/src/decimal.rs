@@ -1,12 +1,16 @@
 //! Decimal literals to `f64`, correctly rounded (to nearest, ties to even), without allocating and
 //! without the 10 KB table of powers of five that `core`'s `f64::from_str` links in (its Eisel-Lemire
-//! step): that table and its code were 13.5 KB of the Cortex-M0 firmware's 256 KiB of flash.
+//! step): `core`'s parser was about 17 KB of the Cortex-M0 firmware's 256 KiB of flash, the table
+//! 10,416 bytes of it; this reader is about 4 KB.
 //!
-//! Two routes, both exact:
+//! Three routes, all exact:
 //! - **Clinger's fast path**: at most 19 significant digits whose integer `w` is at most 2^53, scaled by
 //!   10^e with |e| <= 22. Then `w` and 10^|e| are both exact in `f64` and one IEEE multiplication or
 //!   division rounds their exact product or quotient once, correctly. Nearly every number a scene
 //!   is written with takes it.
+//! - **Integer arithmetic in 128 bits** for up to 19 digits scaled by 10^e, |e| <= 19 (the 17-digit
+//!   literals that programs print doubles with): a product below 2^128, or a 64-bit quotient with the
+//!   remainder as a sticky bit, rounded once by `u128 as f64`.
 //! - **Simple decimal conversion** (Nigel Tao's, after Ken Thompson's; the algorithm, not the code, of
 //!   `core`'s slow path) for the rest: the digits are kept as a decimal of at most [`MAX_DIGITS`] digits
 //!   and a flag for any non-zero digit beyond them, shifted by powers of two (exact in decimal) into
@@ -146,8 +150,9 @@ fn take_digit(
     }
 }
 
-/// Clinger's fast path: `w` holds all `significant` digits (of `count` taken, the rest zeros) and
-/// the value is 0.w x 10^point.
+/// The exact routes for a literal whose `significant` digits (of `count` taken, the rest zeros) all fit
+/// in `w`, the value being 0.w x 10^point: Clinger's fast path, else [`wide_path`]. `None` for more than
+/// 19 significant digits or a scale beyond both.
 fn fast_path(w: u64, significant: usize, count: usize, point: i64) -> Option<f64> {
     if significant > 19 {
         return None;
@@ -158,13 +163,10 @@ fn fast_path(w: u64, significant: usize, count: usize, point: i64) -> Option<f64
     for _ in significant..taken {
         w /= 10;
     }
-    if w > 1 << 53 {
-        return None;
-    }
     // value = w x 10^(point - significant)
     let e = point - significant as i64;
-    if !(-22..=22).contains(&e) {
-        return None;
+    if w > 1 << 53 || !(-22..=22).contains(&e) {
+        return wide_path(w, e);
     }
     // 10^k for k <= 22 is exact in f64, and so is every partial product on the way.
     let mut scale = 1.0f64;
@@ -173,6 +175,29 @@ fn fast_path(w: u64, significant: usize, count: usize, point: i64) -> Option<f64
     }
     let w = w as f64;
     Some(if e >= 0 { w * scale } else { w / scale })
+}
+
+/// w x 10^e for any `w` of up to 19 digits and |e| <= 19, in exact integer arithmetic with one
+/// rounding at the end (`u128 as f64` rounds to nearest, ties to even): the 17-digit literals that
+/// programs print doubles with take it. For e >= 0 the product is an integer below 2^128. For e < 0,
+/// w is first shifted left to fill 128 bits (w x 2^s), so that the quotient by 10^-e keeps at least 64
+/// bits; the remainder's being non-zero becomes one more bit below them, which decides the rounding
+/// as the exact quotient would (it is never a tie, and no tie lies between).
+fn wide_path(w: u64, e: i64) -> Option<f64> {
+    if w == 0 || !(-19..=19).contains(&e) {
+        return None;
+    }
+    let p = 10u128.pow(e.unsigned_abs() as u32);
+    if e >= 0 {
+        return Some((u128::from(w) * p) as f64);
+    }
+    let s = w.leading_zeros() + 64;
+    let n = u128::from(w) << s;
+    let (q, r) = (n / p, n % p);
+    let sticky = (q << 1) | u128::from(r != 0);
+    // x 2^-(s + 1), exact: the value is at least 10^-19, far inside the normal range.
+    let scale = f64::from_bits((1023 - u64::from(s + 1)) << 52);
+    Some(sticky as f64 * scale)
 }
 
 /// The slow path for the literal's integer digits, fraction digits and exponent: kept out of line,

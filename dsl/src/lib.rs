@@ -44,9 +44,10 @@
 //! As snell-core's, all on by default, each turning on snell-core's of the same name: `textures`,
 //! `image-textures`, `dielectrics`, `bvh`, `fixed`, `f64`. One more, `fast-float-parse` (on by
 //! default), reads numbers with `core`'s `f64::from_str` rather than the crate's own
-//! [`parse_decimal`]: the same values, faster on long literals, 13.5 KB more flash. Without `textures`, `image-textures` or
-//! `dielectrics` the parser refuses a scene that needs it at the statement that does, with
-//! [`ErrorKind::Disabled`], so that it is never rendered without them:
+//! [`parse_decimal`]: the same values, faster on long literals, about 12 KB more flash.
+//!
+//! Without `textures`, `image-textures` or `dielectrics` the parser refuses a scene that needs it at
+//! the statement that does, with [`ErrorKind::Disabled`], so that it is never rendered without them:
 //!
 //! ```text
 //! glass.snl:5:18: error: `dielectric` needs dielectrics, which this build leaves out (snell-dsl without its `dielectrics` feature)

@@ -154,6 +154,78 @@ proptest! {
         }
     }
 
+    /// Up to 19 digits at scales of 10^-25 to 10^25: Clinger's path, the 128-bit one (more than 2^53,
+    /// or 20 to 22 places) and the slow one beyond, in integer and point forms; and the doubles of a
+    /// scene's range printed with 15 to 19 digits, as programs write them.
+    #[test]
+    fn short_literals(
+        w in prop_oneof![0u64..10_000_000_000_000_000_000, 9_007_199_254_740_000u64..9_007_199_254_750_000],
+        e in -25i32..25,
+        x in 1e-4f64..1e5,
+        digits in 14usize..19,
+    ) {
+        agree(&format!("{w}e{e}"))?;
+        let t = w.to_string();
+        let cut = t.len().saturating_sub((e.unsigned_abs() as usize) % 20);
+        agree(&format!("{}.{}e{e}", &t[..cut], &t[cut..]))?;
+        agree(&format!("{x:.digits$e}"))?;
+        agree(&format!("{x:.digits$}"))?;
+    }
+
+    /// Halfway points with few digits, where the 128-bit path's rounding decides the tie: doubles of
+    /// 2^50 to 2^64, whose neighbours are 1/4 to 4,096 apart, so that the midpoint has at most 20
+    /// digits.
+    #[test]
+    fn short_halfway_points(x in (0x4310_0000_0000_0000u64..0x43F0_0000_0000_0000).prop_map(f64::from_bits)) {
+        let (int, frac) = midpoint(x);
+        let frac = frac.trim_end_matches('0');
+        let s = if frac.is_empty() { int.clone() } else { format!("{int}.{frac}") };
+        let s = s.trim_start_matches('0').to_string();
+        let next = f64::from_bits(x.to_bits() + 1);
+        let even = if x.to_bits() & 1 == 0 { x } else { next };
+        prop_assert_eq!(s.parse::<f64>().ok(), Some(even), "{}", s);
+        agree(&s)?;
+    }
+
+    /// Just past and just short of the halfway points between the doubles of 2^53 to 2^56 (integers
+    /// 2 to 16 apart, so that the midpoint is an integer of 16 or 17 digits): a thousandth or less past
+    /// it still rounds away from the tie (the 128-bit path with a few places of fraction).
+    #[test]
+    fn just_past_short_halfway_points(
+        x in (0x4340_0000_0000_0000u64..0x4370_0000_0000_0000).prop_map(f64::from_bits),
+        places in 1usize..4,
+    ) {
+        let ulp = f64::from_bits(x.to_bits() + 1) - x;
+        let mid = x as u64 + ulp as u64 / 2;
+        let zeros = "0".repeat(places - 1);
+        let nines = "9".repeat(places);
+        agree(&format!("{mid}.{zeros}1"))?;
+        agree(&format!("{}.{nines}", mid - 1))?;
+        agree(&format!("{mid}{zeros}1e-{places}"))?;
+    }
+
+    /// The halfway points between doubles of 10^-3 to 1 cut to their first 19 significant digits,
+    /// rounded down and up: a 19-digit literal within about 2^-10 of a unit in the last place of the tie,
+    /// on either side, where the 128-bit path's quotient has about 64 bits and its sticky bit decides.
+    #[test]
+    fn halfway_points_cut_to_19_digits(x in 1e-3f64..1.0) {
+        let (_, frac) = midpoint(x);
+        let lead = frac.len() - frac.trim_start_matches('0').len();
+        let (head, tail) = frac.split_at(lead + 19);
+        prop_assume!(tail.bytes().any(|c| c != b'0'));
+        let down: Vec<u8> = head.bytes().map(|c| c - b'0').collect();
+        let mut up = down.clone();
+        for d in up.iter_mut().rev() {
+            if *d < 9 {
+                *d += 1;
+                break;
+            }
+            *d = 0;
+        }
+        agree(&format!("0.{}", text(&down)))?;
+        agree(&format!("0.{}", text(&up)))?;
+    }
+
     /// Mantissas of 700 to 1,000 random digits (past the 768 the reader keeps, so its `truncated` flag
     /// decides the last place), at exponents across the range.
     #[test]
@@ -180,6 +252,12 @@ fn hard_cases() {
         "9007199254740992.000000000000000000001",
         "9007199254740993.000000000000000000001",
         "9007199254740994.999999999999999999999",
+        "4503599627370496.5",
+        "4503599627370497.5",
+        "18014398509481993",
+        "0.12345678901234567",
+        "1234567890123456789e-19",
+        "9999999999999999999e19",
         "0.1",
         "0.2",
         "0.3",

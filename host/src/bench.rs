@@ -461,6 +461,9 @@ pub(crate) fn with_renderers<R: Real, T>(
 ) -> Result<T, CliError> {
     with_scene::<R, _>(file, src, |parsed| {
         let wh = size.unwrap_or_else(|| default_size(parsed.width, parsed.height));
+        // A reference, a render and the reference's first copy in linear f32 at once (12 bytes a pixel
+        // each), the PNG's bytes besides.
+        crate::render::check_memory(file, wh.0, wh.1, 3 * 12 + 3, "benchmark")?;
         let err = |e: &dyn std::fmt::Display| CliError::new(format!("{file}: error: {e}"));
         let objects = parsed.scene.objects;
         // As `AccelStorage::renderer` does: a BVH only above the flat-list threshold; built once for

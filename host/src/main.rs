@@ -491,7 +491,7 @@ fn render_cmd<R: Real>(job: &Job<'_>) -> Result<(), CliError> {
             OutFormat::Exr => 4 * channels + 24,
             OutFormat::Pfm => 4 * channels,
         };
-        check_memory(file, w, h, per_pixel)?;
+        snell_host::render::check_memory(file, w, h, per_pixel, "render and write")?;
         let stats = match job.format {
             OutFormat::Png => {
                 let (img, stats) = render_image(&r, w, h, job.opts).map_err(scene_err)?;
@@ -525,20 +525,6 @@ fn render_cmd<R: Real>(job: &Job<'_>) -> Result<(), CliError> {
     })
 }
 
-/// An error unless `per_pixel` bytes for each pixel of a `width x height` image can be allocated
-/// ([`snell_host::render::can_allocate`]).
-fn check_memory(file: &str, width: u32, height: u32, per_pixel: u64) -> Result<(), CliError> {
-    let bytes = u64::from(width) * u64::from(height) * per_pixel;
-    if snell_host::render::can_allocate(bytes) {
-        return Ok(());
-    }
-    Err(CliError::new(format!(
-        "{file}: error: a {width}x{height} image needs {:.1} GiB of memory to render and write, \
-         more than this machine can allocate",
-        bytes as f64 / (1u64 << 30) as f64
-    )))
-}
-
 /// A panel's colour type, for `--display`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 enum DisplayArg {
@@ -561,7 +547,7 @@ where
         let r = accel.renderer(file, &scene)?;
         let (w, h) = job.size.unwrap_or((parsed.width, parsed.height));
         let start = std::time::Instant::now();
-        check_memory(file, w, h, 3)?;
+        snell_host::render::check_memory(file, w, h, 3, "render and write")?;
         let mut bytes = vec![0u8; w as usize * h as usize * 3];
         let mut panel = snell_display::Rgb888Framebuffer::<C>::new(w, h, &mut bytes)
             .ok_or_else(|| CliError::new(format!("{file}: error: image too large")))?;

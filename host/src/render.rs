@@ -5,6 +5,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use snell_core::{Real, Renderer, Rgb, SceneError, SpanState, Stats};
 
+use crate::load::CliError;
 use crate::output::LinearImage;
 
 /// How to run a render.
@@ -59,6 +60,30 @@ pub fn can_allocate(bytes: u64) -> bool {
     };
     let mut v: Vec<u8> = Vec::new();
     v.try_reserve_exact(n).is_ok()
+}
+
+/// An error naming `file` unless `per_pixel` bytes for each pixel of a `width x height` image can be
+/// allocated ([`can_allocate`]): what `snell render` and `snell bench` say before they allocate an image,
+/// `what` being what the memory is for ("render and write", "benchmark").
+///
+/// # Errors
+/// "FILE: error: a WxH image needs N GiB of memory to WHAT, more than this machine can allocate".
+pub fn check_memory(
+    file: &str,
+    width: u32,
+    height: u32,
+    per_pixel: u64,
+    what: &str,
+) -> Result<(), CliError> {
+    let bytes = u64::from(width) * u64::from(height) * per_pixel;
+    if can_allocate(bytes) {
+        return Ok(());
+    }
+    Err(CliError::new(format!(
+        "{file}: error: a {width}x{height} image needs {:.1} GiB of memory to {what}, more than this \
+         machine can allocate",
+        bytes as f64 / (1u64 << 30) as f64
+    )))
 }
 
 /// Runs `f` on a rayon pool of `options.threads` threads (all cores for `None`): the parallel

@@ -779,3 +779,40 @@ fn an_image_too_large_for_memory_is_a_clear_error() {
         assert!(!out.exists(), "{extra:?}: an output file was written");
     }
 }
+
+/// `snell bench` checks the memory of its images (a reference, a render and a copy) before it
+/// allocates them, as `render` does: a clear error, exit 1, and nothing written in its directory.
+#[test]
+fn a_bench_too_large_for_memory_is_a_clear_error() {
+    let dir = tmp("bench-too-large");
+    let out = dir.join("bench");
+    let o = Command::new("sh")
+        .arg("-c")
+        .arg("ulimit -v 3000000 && exec \"$0\" \"$@\"")
+        .arg(env!("CARGO_BIN_EXE_snell"))
+        .args([
+            "bench",
+            &example("spheres.snl"),
+            "--size",
+            "16384x16384",
+            "--quick",
+            "--runs",
+            "1",
+            "--out",
+            &out.display().to_string(),
+        ])
+        .output()
+        .expect("running snell under sh");
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains(
+            "spheres.snl: error: a 16384x16384 image needs 9.8 GiB of memory to benchmark"
+        ) && err.contains("more than this machine can allocate"),
+        "{err}"
+    );
+    let written: Vec<_> = std::fs::read_dir(&out)
+        .map(|d| d.flatten().map(|e| e.path()).collect())
+        .unwrap_or_default();
+    assert!(written.is_empty(), "written: {written:?}");
+}
