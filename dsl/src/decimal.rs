@@ -17,9 +17,10 @@
 //!   [1/2, 1), then by the mantissa's width, and rounded. 768 digits decide every `f64`: an exact
 //!   halfway point between two doubles has at most 767 significant digits.
 //!
-//! [`parse`] (`snell_dsl::parse_decimal`) agrees with `str::parse::<f64>` bit for bit on every literal of the scene language's
-//! grammar; `dsl/tests/decimal.rs` checks it on seeded random literals, exact halfway points between
-//! neighbouring doubles and their neighbours, and digit strings longer than [`MAX_DIGITS`].
+//! [`parse`] (`snell_dsl::parse_decimal`) agrees with `str::parse::<f64>` bit for bit on every literal
+//! of the scene language's grammar; `dsl/tests/decimal.rs` checks it on seeded random literals, exact
+//! halfway points between neighbouring doubles and their neighbours (cut to 19 digits too), and digit
+//! strings longer than [`MAX_DIGITS`].
 
 /// Digits the slow path keeps; the first non-zero digit beyond them only sets the `truncated` flag.
 pub(crate) const MAX_DIGITS: usize = 768;
