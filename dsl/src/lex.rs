@@ -271,6 +271,7 @@ mod tests {
         );
     }
 
+    #[cfg(feature = "textures")]
     #[test]
     fn strings() {
         assert_eq!(string("\"a b.png\" x"), Ok((" x", "a b.png")));

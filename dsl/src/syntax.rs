@@ -753,6 +753,8 @@ mod tests {
         assert_eq!(n.material, Some(tok("red", "red")));
     }
 
+    // Its glass material needs dielectrics.
+    #[cfg(feature = "dielectrics")]
     #[test]
     fn material_statement() {
         let src = "material glass { dielectric { ior water } highlight{ks 0.5 exponent 20} }x";
@@ -778,6 +780,8 @@ mod tests {
         assert_eq!(material_item(rest), Ok(("x", None)));
     }
 
+    // Its adaptive sampling needs antialiasing.
+    #[cfg(feature = "antialias")]
     #[test]
     fn render_and_light_statements() {
         let (rest, s) = statement("render { fresnel schlick max_depth 3 } #").unwrap();
