@@ -379,7 +379,7 @@ impl core::error::Error for ParseError<'_> {}
 /// A [`ParseError`] printed as `FILE:LINE:COL: error: MESSAGE`, then the source line, then a caret under
 /// the column, each line ending in `\n`. Tabs before the column are repeated in the caret line so the
 /// caret lines up whatever the tab width; other characters count as one column each. A line longer than
-/// [`LINE_CHARS`] characters is shown as a window of that many around the column, `...` marking what is
+/// 100 characters is shown as a window of 100 around the column, `...` marking what is
 /// cut off.
 #[derive(Clone, Copy, Debug)]
 pub struct Report<'a> {
