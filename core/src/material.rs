@@ -293,6 +293,9 @@ impl<R: Real> Material<R> {
 
     /// [`Material::shade`], written into `m` (whatever it held is replaced): the tracer shades a hit's
     /// material in place instead of moving a copy through the stack.
+    // Inlined into the tracer's one call (`Renderer::textured_surface`, itself out of line) and
+    // `shade`: out of line, each textured hit paid a call and the closure's.
+    #[inline(always)]
     pub fn shade_into(&self, m: &mut Self, mut value: impl FnMut(u16) -> Rgb<R>) {
         // A clone without the bindings (which the shaded material does not keep), field by field.
         m.components.clear();

@@ -397,8 +397,8 @@ impl<R: Real> Shape<R> {
         match self {
             Shape::Sphere(s) => s.intersect(ray, t_max),
             Shape::Plane(p) => p.intersect(ray, t_max),
-            Shape::Triangle(s) => s.intersect(ray, t_max, true),
-            Shape::Parallelogram(s) => s.intersect(ray, t_max, false),
+            Shape::Triangle(s) => s.intersect::<true>(ray, t_max),
+            Shape::Parallelogram(s) => s.intersect::<false>(ray, t_max),
             Shape::Disk(d) => d.intersect(ray, t_max),
             Shape::Box(b) => b.intersect(ray, t_max),
             Shape::Cone(c) => c.intersect(ray, t_max),
@@ -667,8 +667,20 @@ impl<R: Real> Spanned<R> {
     /// the exact one (max norms; the 1 for fixed point's absolute roundings). That slack exceeds the edge
     /// test's own error in distance (about `gamma(5) |a - o| / |d . n|`), so the check never refuses a
     /// ray the edge test was right to take: shared edges stay watertight.
+    ///
+    /// A point inside the box itself passes without the slack being formed (the same answer, since
+    /// the grown box holds the box): nearly every hit, for the cost of the comparisons.
     #[inline(never)]
     fn within_bounds(&self, ray: &Ray<R>, t: R, q: Vec3<R>) -> bool {
+        let [a, b, c] = self.vertices;
+        let (lo, hi) = (a.min(b).min(c), a.max(b).max(c));
+        let p = self.corner + q;
+        let inside = |lo: Vec3<R>, hi: Vec3<R>| {
+            p.x >= lo.x && p.y >= lo.y && p.z >= lo.z && p.x <= hi.x && p.y <= hi.y && p.z <= hi.z
+        };
+        if inside(lo, hi) {
+            return true;
+        }
         let den = ray.d.dot(self.normal).abs();
         let s = (ray.o - self.corner).abs().max_elem();
         let three = R::TWO + R::ONE;
@@ -678,18 +690,20 @@ impl<R: Real> Spanned<R> {
                 + R::TWO * q.abs().max_elem()
                 + self.corner.abs().max_elem(),
         ));
-        let [a, b, c] = self.vertices;
-        let (lo, hi) = (a.min(b).min(c) - e, a.max(b).max(c) + e);
-        let p = self.corner + q;
-        p.x >= lo.x && p.y >= lo.y && p.z >= lo.z && p.x <= hi.x && p.y <= hi.y && p.z <= hi.z
+        inside(lo - e, hi + e)
     }
 
-    #[inline]
-    fn intersect(&self, ray: &Ray<R>, t_max: R, triangle: bool) -> Option<Hit<R>> {
+    /// The hit of a triangle (`TRIANGLE`) or a parallelogram: one function for each, so that neither
+    /// carries the other's test (as one function with a flag, out of line, the parallelogram's hits
+    /// paid for the triangle's box check: tinyraytracer's board +1% instructions). Out of line, as
+    /// LLVM had it: inlined into `candidate_full`, the business card's floor plane paid for the larger
+    /// function (+1.5%).
+    #[inline(never)]
+    fn intersect<const TRIANGLE: bool>(&self, ray: &Ray<R>, t_max: R) -> Option<Hit<R>> {
         let (t, q) = plane_hit(ray, self.corner, self.normal, t_max)?;
         let x = q.dot(self.dual_u);
         let y = q.dot(self.dual_v);
-        let inside = if triangle {
+        let inside = if TRIANGLE {
             self.watertight_inside(ray) && self.within_bounds(ray, t, q)
         } else {
             x >= R::ZERO && y >= R::ZERO && x <= R::ONE && y <= R::ONE
@@ -711,7 +725,7 @@ impl<R: Real> Spanned<R> {
 impl<R: Real> SmoothTriangle<R> {
     #[inline]
     fn intersect(&self, ray: &Ray<R>, t_max: R) -> Option<Hit<R>> {
-        let mut h = self.tri.intersect(ray, t_max, true)?;
+        let mut h = self.tri.intersect::<true>(ray, t_max)?;
         let (x, y) = h.uv;
         let w = R::ONE - x - y;
         let ns = self.normals[0] * w + self.normals[1] * x + self.normals[2] * y;

@@ -1157,8 +1157,9 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     }
 
     /// The index of the material of object `obj` at hit `h`: a selection resolved to the material selected
-    /// there.
-    #[inline]
+    /// there. Inlined into its two callers: left to LLVM it went out of line once unrelated code grew
+    /// (tinyraytracer +1.5% instructions, with `shade_into`).
+    #[inline(always)]
     fn resolve(&self, obj: usize, h: &Hit<R>) -> u16 {
         let materials = self.scene.materials;
         let index = self.scene.objects[obj].material;
