@@ -115,7 +115,7 @@ pub fn parse(s: &str) -> Option<f64> {
         let point = point + exponent;
         match fast_path(w, significant, count, point) {
             Some(v) => v,
-            None => slow_path(&b[start..digits_end], &b[fraction.0..fraction.1], exponent),
+            None => slow_path(&b[start..digits_end], &b[fraction.0..fraction.1], point),
         }
     };
     Some(if negative { -value } else { value })
@@ -201,11 +201,12 @@ fn wide_path(w: u64, e: i64) -> Option<f64> {
     Some(sticky as f64 * scale)
 }
 
-/// The slow path for the literal's integer digits, fraction digits and exponent: kept out of line,
-/// with its 800-byte decimal, so that only a literal that needs it pays its stack.
+/// The slow path for the literal's digits (integer and fraction digits, as written) whose value is
+/// 0.d1 d2 ... x 10^point, `point` as [`parse`] found it: kept out of line, with its 800-byte decimal,
+/// so that only a literal that needs it pays its stack.
 #[inline(never)]
-fn slow_path(integer: &[u8], fraction: &[u8], exponent: i64) -> f64 {
-    let mut d = Decimal::new(integer, fraction, exponent);
+fn slow_path(integer: &[u8], fraction: &[u8], point: i64) -> f64 {
+    let mut d = Decimal::new(integer.iter().chain(fraction).map(|c| c - b'0'), point);
     f64::from_bits(d.nearest_bits())
 }
 
@@ -220,7 +221,8 @@ struct Decimal {
 }
 
 impl Decimal {
-    fn new(integer: &[u8], fraction: &[u8], exponent: i64) -> Self {
+    /// The decimal of `digits` (leading zeros included, which it skips) at `point`.
+    fn new(digits: impl Iterator<Item = u8>, point: i64) -> Self {
         let mut x = Decimal {
             n: 0,
             point: 0,
@@ -228,19 +230,7 @@ impl Decimal {
             d: [0; MAX_DIGITS + GROWTH],
         };
         let mut count = 0usize;
-        let mut point: i64 = 0;
-        for (k, &c) in integer.iter().chain(fraction).enumerate() {
-            let digit = c - b'0';
-            let in_integer = k < integer.len();
-            if count == 0 && digit == 0 {
-                if !in_integer {
-                    point -= 1;
-                }
-                continue;
-            }
-            if in_integer {
-                point += 1;
-            }
+        for digit in digits.skip_while(|&d| d == 0) {
             if count < MAX_DIGITS {
                 x.d[count] = digit;
             } else if digit != 0 {
@@ -250,11 +240,9 @@ impl Decimal {
         }
         x.n = count.min(MAX_DIGITS);
         x.trim();
-        let point = point + exponent;
-        if x.n == 0 {
-            return x;
+        if x.n > 0 {
+            x.point = point.clamp(-i64::from(i32::MAX / 2), i64::from(i32::MAX / 2)) as i32;
         }
-        x.point = point.clamp(-i64::from(i32::MAX / 2), i64::from(i32::MAX / 2)) as i32;
         x
     }
 
