@@ -44,13 +44,47 @@ pub fn read_scene_file(path: &Path) -> Result<String, CliError> {
             e
         ))
     })?;
-    String::from_utf8(bytes).map_err(|e| {
-        CliError::new(format!(
-            "{}: error: scene is not UTF-8 text (invalid byte at offset {})",
-            path.display(),
-            e.utf8_error().valid_up_to()
-        ))
-    })
+    String::from_utf8(bytes).map_err(|e| not_utf8(path, e.as_bytes(), e.utf8_error().valid_up_to()))
+}
+
+/// The report for a scene file whose bytes stop being UTF-8 at `at`: the place as `FILE:LINE:COL`
+/// (the column in characters, as the parser counts it), the offending byte, and the line up to it with a
+/// caret under the byte.
+fn not_utf8(path: &Path, bytes: &[u8], at: usize) -> CliError {
+    // Everything before `at` is valid UTF-8 by definition of `valid_up_to`.
+    let valid = std::str::from_utf8(&bytes[..at]).unwrap_or_default();
+    let line_start = valid.rfind('\n').map_or(0, |i| i + 1);
+    let line = valid.matches('\n').count() + 1;
+    let before = &valid[line_start..];
+    let column = before.chars().count() + 1;
+    // The line as far as it is text, control characters but tabs replaced as the parser's reports do,
+    // at most 100 characters before the caret.
+    let skip = before.chars().count().saturating_sub(100);
+    let shown: String = before
+        .chars()
+        .skip(skip)
+        .map(|c| {
+            if c.is_control() && c != '\t' {
+                '\u{fffd}'
+            } else {
+                c
+            }
+        })
+        .collect();
+    let caret: String = shown
+        .chars()
+        .map(|c| if c == '\t' { '\t' } else { ' ' })
+        .collect();
+    CliError::new(format!(
+        "{}:{}:{}: error: scene is not UTF-8 text (byte 0x{:02X} at offset {})\n{}\n{}^",
+        path.display(),
+        line,
+        column,
+        bytes.get(at).copied().unwrap_or(0),
+        at,
+        shown,
+        caret
+    ))
 }
 
 /// The format of a scene file, from its extension.
