@@ -29,8 +29,9 @@ impl<R: Real> Ray<R> {
 /// a ray from the result cannot intersect the same surface again (pbrt-v4 `OffsetRayOrigin`).
 ///
 /// `p_error` bounds the absolute error of each component of `p` (it comes with the [`crate::Hit`]);
-/// the point moves along the geometric normal `n` by `|n| . p_error` and is then rounded away from the
-/// surface, so the offset also survives the rounding of the addition.
+/// the point moves along the geometric normal `n` by at least `|n| . p_error`, counted after the rounding
+/// of the move ([`Real::offset_along`]: pbrt's rounding of each component away from the surface for fixed
+/// point, a slightly longer move for floats).
 // Inlined into the trace loop, except on ARMv6-M, whose flash cannot hold the copies (see
 // docs/embedded.md, "Changed in the fifth session of 2026-12-15").
 #[cfg_attr(
@@ -55,26 +56,5 @@ pub fn offset_ray_origin_to<R: Real>(
     n: Vec3<R>,
     back: bool,
 ) -> Vec3<R> {
-    let d = n.abs().dot(p_error);
-    let mut offset = n * d;
-    if back {
-        offset = -offset;
-    }
-    let po = p + offset;
-    Vec3::new(
-        round_away(po.x, offset.x),
-        round_away(po.y, offset.y),
-        round_away(po.z, offset.z),
-    )
-}
-
-#[inline(always)]
-fn round_away<R: Real>(v: R, direction: R) -> R {
-    if direction > R::ZERO {
-        v.next_up()
-    } else if direction < R::ZERO {
-        v.next_down()
-    } else {
-        v
-    }
+    R::offset_along(p, n, n.abs().dot(p_error), back)
 }

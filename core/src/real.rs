@@ -219,6 +219,35 @@ pub trait Real:
     /// The next representable value towards `-inf`.
     fn next_down(self) -> Self;
 
+    /// The point `p` moved off its surface along the unit normal `n` (towards `-n` when `back`) by at
+    /// least the distance `d`, measured along `n` after the rounding of the move itself:
+    /// `(result - p) . n >= d` (or `<= -d`), so that an error box whose extent along `n` is `d` lies
+    /// behind the result ([`crate::offset_ray_origin`]).
+    ///
+    /// The default is pbrt-v4's: `p + n d`, each component then rounded one step away from `p` with
+    /// [`Real::next_up`] or [`Real::next_down`], which no rounding of the sum can undo. Floats move a
+    /// little further instead and skip the per-component steps (a branch and a bit manipulation each):
+    /// the distance is widened by `EPSILON |p|_1`, twice the most the rounding of the three sums can take
+    /// back along `n`, and by `16 u` of itself for the products `n_i d'` (see the implementation).
+    #[inline(always)]
+    fn offset_along(
+        p: crate::Vec3<Self>,
+        n: crate::Vec3<Self>,
+        d: Self,
+        back: bool,
+    ) -> crate::Vec3<Self> {
+        let mut offset = n * d;
+        if back {
+            offset = -offset;
+        }
+        let po = p + offset;
+        crate::Vec3::new(
+            round_away(po.x, offset.x),
+            round_away(po.y, offset.y),
+            round_away(po.z, offset.z),
+        )
+    }
+
     /// An upper bound on the absolute error of a value of size `magnitude` produced by `n` successive
     /// correctly rounded operations.
     ///
@@ -285,6 +314,18 @@ pub trait Real:
         } else {
             self.abs()
         }
+    }
+}
+
+/// `v` one representable step further in the direction of `direction`'s sign (unchanged for zero).
+#[inline(always)]
+fn round_away<R: Real>(v: R, direction: R) -> R {
+    if direction > R::ZERO {
+        v.next_up()
+    } else if direction < R::ZERO {
+        v.next_down()
+    } else {
+        v
     }
 }
 
@@ -378,6 +419,30 @@ macro_rules! float_real {
                 add: 1,
                 dot: 3,
             };
+            #[inline(always)]
+            fn offset_along(
+                p: crate::Vec3<Self>,
+                n: crate::Vec3<Self>,
+                d: Self,
+                back: bool,
+            ) -> crate::Vec3<Self> {
+                // With u = EPSILON / 2 and the moved distance D: each sum p_i + o_i, o_i = n_i D (1 + e_i),
+                // |e_i| <= u, is rounded by at most u |p_i + o_i|, so along n the result loses at most
+                // u (|p|_1 + |n|_1 D (1 + u)) <= u |p|_1 + 1.74 u D (1 + u); the products leave
+                // D sum n_i^2 (1 + e_i) >= D (1 - 5u) for a unit n (|n|^2 within 4u of 1, the same
+                // assumption as pbrt-v4's per-component rounding). The computed
+                // D >= (d + 2u |p|_1 (1 - 2u)) (1 - u)^2 (1 + 16u) >= (d + 1.99 u |p|_1) (1 + 13u), so the
+                // move along n is at least D (1 - 6.8u) - u |p|_1 > d. The smallest normal number added
+                // keeps a point at the origin with d = 0 from staying on its surface.
+                let l1 = p.x.abs() + p.y.abs() + p.z.abs();
+                let moved =
+                    (d + l1 * <$t>::EPSILON) * (1.0 + 8.0 * <$t>::EPSILON) + <$t>::MIN_POSITIVE;
+                let mut offset = n * moved;
+                if back {
+                    offset = -offset;
+                }
+                p + offset
+            }
             #[inline(always)]
             fn rounding_error(n: u32, magnitude: Self) -> Self {
                 let nu = n as $t * (<$t>::EPSILON * 0.5);
