@@ -236,11 +236,7 @@ pub trait Real:
         d: Self,
         back: bool,
     ) -> crate::Vec3<Self> {
-        let mut offset = n * d;
-        if back {
-            offset = -offset;
-        }
-        let po = p + offset;
+        let (po, offset) = moved_along(p, n, d, back);
         crate::Vec3::new(
             round_away(po.x, offset.x),
             round_away(po.y, offset.y),
@@ -315,6 +311,21 @@ pub trait Real:
             self.abs()
         }
     }
+}
+
+/// `p + n d` (`p - n d` when `back`), as rounded, and the offset added.
+#[inline(always)]
+fn moved_along<R: Real>(
+    p: crate::Vec3<R>,
+    n: crate::Vec3<R>,
+    d: R,
+    back: bool,
+) -> (crate::Vec3<R>, crate::Vec3<R>) {
+    let mut offset = n * d;
+    if back {
+        offset = -offset;
+    }
+    (p + offset, offset)
 }
 
 /// `v` one representable step further in the direction of `direction`'s sign (unchanged for zero).
@@ -437,11 +448,7 @@ macro_rules! float_real {
                 let l1 = p.x.abs() + p.y.abs() + p.z.abs();
                 let moved =
                     (d + l1 * <$t>::EPSILON) * (1.0 + 8.0 * <$t>::EPSILON) + <$t>::MIN_POSITIVE;
-                let mut offset = n * moved;
-                if back {
-                    offset = -offset;
-                }
-                p + offset
+                moved_along(p, n, moved, back).0
             }
             #[inline(always)]
             fn rounding_error(n: u32, magnitude: Self) -> Self {
