@@ -88,12 +88,31 @@ pub fn check_memory(
 
 /// Runs `f` on a rayon pool of `options.threads` threads (all cores for `None`): the parallel
 /// iterators it runs use that many.
+///
+/// The pool of each thread count is built the first time it is asked for and kept for the life of the
+/// process, so that a render and its sRGB encoding, or a benchmark's many renders, do not each start and
+/// join their threads (about a tenth of a millisecond a pool, 1% of a 320x240 render).
 pub fn in_pool<T: Send>(options: RenderOptions, f: impl FnOnce() -> T + Send) -> T {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(options.threads.unwrap_or(0))
-        .build()
-        .expect("building a rayon thread pool")
-        .install(f)
+    pool(options.threads.unwrap_or(0)).install(f)
+}
+
+/// The kept pool of `threads` threads (0: one per core).
+fn pool(threads: usize) -> std::sync::Arc<rayon::ThreadPool> {
+    use std::sync::{Arc, Mutex};
+    static POOLS: Mutex<Vec<(usize, Arc<rayon::ThreadPool>)>> = Mutex::new(Vec::new());
+    // A panic while the lock was held cannot leave the list inconsistent: use it as it is.
+    let mut pools = POOLS.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, p)) = pools.iter().find(|(n, _)| *n == threads) {
+        return Arc::clone(p);
+    }
+    let p = Arc::new(
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("building a rayon thread pool"),
+    );
+    pools.push((threads, Arc::clone(&p)));
+    p
 }
 
 /// Runs `f(y0, rows, stats)` for every band of `band` rows (the last one may be shorter) of a
