@@ -123,18 +123,12 @@ pub trait Real:
     /// to nearest, all in `f32` as the default computes it (`(v * 65535.0 + 0.5) as u16` with
     /// `v = self.to_f32()`). Fixed point gets the same integers from its bits, without the soft-float
     /// multiply, add and comparisons a part without an FPU would spend on every channel.
-    // `!(v > 0.0)` on purpose: unlike `v <= 0.0` it is also true for NaN.
-    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     #[inline]
     fn to_unorm16(self) -> u16 {
-        let v = self.to_f32();
-        if !(v > 0.0) {
-            0
-        } else if v >= 1.0 {
-            u16::MAX
-        } else {
-            (v * 65535.0 + 0.5) as u16
-        }
+        // Rust's float-to-integer `as` saturates (NaN and negatives to 0), so the clamp is the
+        // conversion's own, which ARM's `vcvt` does in hardware; only the top needs a `min`: every v of
+        // 1 or more (and the largest below 1) gives 65535, every v of 0 or less gives 0.
+        ((self.to_f32() * 65535.0 + 0.5) as u32).min(65535) as u16
     }
     /// Converts a small integer (pixel coordinates, counts) exactly: every integer up to
     /// [`Real::EXACT_INTEGERS`].
@@ -491,6 +485,44 @@ pub(crate) fn tan_f64(x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The quantisation as documented: clamped to `[0, 1]` (NaN to 0), times 65535, rounded to nearest.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    fn unorm16_by_clamping(v: f32) -> u16 {
+        if !(v > 0.0) {
+            0
+        } else if v >= 1.0 {
+            u16::MAX
+        } else {
+            (v * 65535.0 + 0.5) as u16
+        }
+    }
+
+    /// The saturating conversion equals the clamp for every f32 of either sign from 2^-30 up (every
+    /// 61st bit pattern, and every pattern near 0, 1 and 65535/65536), zeros, infinities and NaNs.
+    #[test]
+    fn unorm16_saturates_as_the_clamp_would() {
+        let near = |x: f32| (x.to_bits() - 4096..x.to_bits() + 4096).map(f32::from_bits);
+        let sweep = (0x3080_0000u32..0x7f80_0000)
+            .step_by(61)
+            .map(f32::from_bits);
+        let special = [0.0, f32::MIN_POSITIVE, f32::MAX, f32::INFINITY, f32::NAN];
+        for v in sweep
+            .chain(near(1.0))
+            .chain(near(65535.0 / 65536.0))
+            .chain(near(0.5 / 65535.0))
+            .chain(special)
+        {
+            for v in [v, -v] {
+                assert_eq!(
+                    v.to_unorm16(),
+                    unorm16_by_clamping(v),
+                    "{v:e} ({:#x})",
+                    v.to_bits()
+                );
+            }
+        }
+    }
 
     #[test]
     fn gamma_matches_pbrt() {

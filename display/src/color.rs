@@ -120,38 +120,74 @@ const fn depth_thresholds<const N: usize>() -> [u16; N] {
 const RGB565_THRESHOLDS_5: [u16; 31] = depth_thresholds();
 #[cfg(feature = "rgb565")]
 const RGB565_THRESHOLDS_6: [u16; 63] = depth_thresholds();
+/// The thresholds of each depth widened to `u32` and closed by 65536, above every 16-bit value.
 #[cfg(feature = "rgb565")]
-const RGB565_STARTS_5: [u8; 256] = bucket_starts(&RGB565_THRESHOLDS_5);
+const RGB565_NEXT_5: [u32; 32] = padded(&RGB565_THRESHOLDS_5);
 #[cfg(feature = "rgb565")]
-const RGB565_STARTS_6: [u8; 256] = bucket_starts(&RGB565_THRESHOLDS_6);
+const RGB565_NEXT_6: [u32; 64] = padded(&RGB565_THRESHOLDS_6);
+/// Buckets of 128 linear values for the 5-bit channels and of 64 for the 6-bit one: the widest that hold
+/// at most one threshold each (neighbouring thresholds are at least 163 and 79 apart), which
+/// [`bucket_starts`] checks at compile time.
+#[cfg(feature = "rgb565")]
+const RGB565_STARTS_5: [u8; 512] = bucket_starts(&RGB565_THRESHOLDS_5, 7);
+#[cfg(feature = "rgb565")]
+const RGB565_STARTS_6: [u8; 1024] = bucket_starts(&RGB565_THRESHOLDS_6, 6);
 
-/// For the sorted thresholds `t`, `starts[b]` is how many are at most `b * 256`, the first value of the
-/// `b`-th bucket of 256 linear values: a value's count starts there and steps over the few thresholds
-/// inside its bucket (at most 3, in the darkest bucket of the 6-bit channel; usually none).
+/// `t` followed by 65536.
 #[cfg(feature = "rgb565")]
-const fn bucket_starts<const N: usize>(t: &[u16; N]) -> [u8; 256] {
-    let mut starts = [0u8; 256];
+const fn padded<const N: usize, const M: usize>(t: &[u16; N]) -> [u32; M] {
+    assert!(M == N + 1);
+    let mut out = [65536u32; M];
+    let mut k = 0;
+    while k < N {
+        out[k] = t[k] as u32;
+        k += 1;
+    }
+    out
+}
+
+/// For the sorted thresholds `t`, `starts[b]` is how many are at most `b << shift`, the first value of the
+/// `b`-th bucket of `1 << shift` linear values; fails to compile unless every bucket holds at most one
+/// threshold after its first value, so that a value's count is its bucket's start plus one comparison.
+#[cfg(feature = "rgb565")]
+const fn bucket_starts<const N: usize, const B: usize>(t: &[u16; N], shift: u32) -> [u8; B] {
+    assert!(B << shift == 1 << 16);
+    let mut starts = [0u8; B];
     let mut b = 0;
-    while b < 256 {
+    while b < B {
+        let (first, end) = ((b as u32) << shift, (b as u32 + 1) << shift);
         let mut k = 0;
-        while k < N && t[k] as u32 <= (b as u32) << 8 {
+        while k < N && t[k] as u32 <= first {
             k += 1;
         }
         starts[b] = k as u8;
+        let mut inside = 0;
+        while k < N && (t[k] as u32) < end {
+            inside += 1;
+            k += 1;
+        }
+        assert!(
+            inside <= 1,
+            "a bucket holds two thresholds: narrow the buckets"
+        );
         b += 1;
     }
     starts
 }
 
-/// How many of the sorted thresholds `t` are at most `v`, from `v`'s bucket start ([`bucket_starts`]).
+/// How many of the sorted thresholds are at most `v`: `v`'s bucket start, plus one if the next threshold
+/// (`next`, padded: [`padded`]) is at most `v` ([`bucket_starts`]). `M` is a power of two, so the mask keeps
+/// the index in bounds without a check (`starts` never exceeds `M - 1`).
 #[cfg(feature = "rgb565")]
 #[inline(always)]
-fn thresholds_at_most<const N: usize>(t: &[u16; N], starts: &[u8; 256], v: u16) -> u8 {
-    let mut k = starts[usize::from(v >> 8)] as usize;
-    while k < N && t[k] <= v {
-        k += 1;
-    }
-    k as u8
+fn thresholds_at_most<const M: usize, const B: usize>(
+    next: &[u32; M],
+    starts: &[u8; B],
+    shift: u32,
+    v: u16,
+) -> u8 {
+    let k = starts[usize::from(v) >> shift];
+    k + u8::from(next[usize::from(k) & (M - 1)] <= u32::from(v))
 }
 
 /// The 8x8 Bayer matrix (recursive index matrix), values `0..64`.
@@ -211,9 +247,9 @@ impl DisplayColor for Rgb565 {
         // `Rgb888::new(srgb8(c.r), srgb8(c.g), srgb8(c.b)).into()`, by tables of the channels' depths,
         // indexed by each value's top byte.
         Rgb565::new(
-            thresholds_at_most(&RGB565_THRESHOLDS_5, &RGB565_STARTS_5, c.r),
-            thresholds_at_most(&RGB565_THRESHOLDS_6, &RGB565_STARTS_6, c.g),
-            thresholds_at_most(&RGB565_THRESHOLDS_5, &RGB565_STARTS_5, c.b),
+            thresholds_at_most(&RGB565_NEXT_5, &RGB565_STARTS_5, 7, c.r),
+            thresholds_at_most(&RGB565_NEXT_6, &RGB565_STARTS_6, 6, c.g),
+            thresholds_at_most(&RGB565_NEXT_5, &RGB565_STARTS_5, 7, c.b),
         )
     }
     #[inline]
@@ -345,26 +381,34 @@ mod tests {
         }
     }
 
-    /// The bucket starts leave at most 3 thresholds to step over, so the count is short everywhere.
+    /// Each bucket start counts the thresholds at or below the bucket's first value, and the next
+    /// threshold is the only one that can lie inside the bucket.
     #[cfg(feature = "rgb565")]
     #[test]
-    fn rgb565_buckets_hold_few_thresholds() {
-        for (t, starts) in [
-            (&RGB565_THRESHOLDS_5[..], &RGB565_STARTS_5),
-            (&RGB565_THRESHOLDS_6[..], &RGB565_STARTS_6),
-        ] {
-            for b in 0..256u32 {
+    fn rgb565_buckets_hold_at_most_one_threshold() {
+        fn check<const N: usize, const M: usize, const B: usize>(
+            t: &[u16; N],
+            next: &[u32; M],
+            starts: &[u8; B],
+        ) {
+            let width = (1u32 << 16) / B as u32;
+            assert_eq!(&next[..N], &t.map(u32::from)[..]);
+            assert_eq!(next[N], 65536);
+            for b in 0..B as u32 {
+                let (first, end) = (b * width, (b + 1) * width);
                 let inside = t
                     .iter()
-                    .filter(|&&x| (b << 8 < x as u32) && (x as u32) < (b + 1) << 8)
+                    .filter(|&&x| first < x as u32 && (x as u32) < end)
                     .count();
-                assert!(inside <= 3, "bucket {b}: {inside}");
+                assert!(inside <= 1, "bucket {b}: {inside}");
                 assert_eq!(
                     starts[b as usize] as usize,
-                    t.partition_point(|&x| x as u32 <= b << 8)
+                    t.partition_point(|&x| x as u32 <= first)
                 );
             }
         }
+        check(&RGB565_THRESHOLDS_5, &RGB565_NEXT_5, &RGB565_STARTS_5);
+        check(&RGB565_THRESHOLDS_6, &RGB565_NEXT_6, &RGB565_STARTS_6);
     }
 
     #[cfg(feature = "rgb565")]
