@@ -96,24 +96,56 @@ fn srgb8_tables() -> &'static Srgb8Tables {
     })
 }
 
-/// The steps of [`srgb8_tables`], by bisection.
+/// The steps of [`srgb8_tables`]: for each code, the smallest bit pattern in `[0, 1]` whose code is at
+/// least it (bit patterns of non-negative floats are ordered like their values), searched from the
+/// inverse transfer's estimate, so that a few evaluations of [`srgb_encode`] find each (a bisection of
+/// the whole range took 31 each, about 0.8 M instructions at every start).
 fn srgb8_steps() -> [f32; 255] {
     let mut steps = [0f32; 255];
     for (k, step) in steps.iter_mut().enumerate() {
-        let code = k as u8 + 1;
-        // Bisection on the bit patterns of [0, 1], which are ordered like the values.
-        let (mut lo, mut hi) = (0u32, 1f32.to_bits());
-        while lo < hi {
-            let mid = lo + (hi - lo) / 2;
-            if to_srgb8_direct(f32::from_bits(mid)) >= code {
-                hi = mid;
-            } else {
-                lo = mid + 1;
-            }
-        }
-        *step = f32::from_bits(lo);
+        *step = f32::from_bits(srgb8_step(k as u8 + 1));
     }
     steps
+}
+
+/// The smallest bit pattern `b` in `[0, 1f32.to_bits()]` with `to_srgb8_direct(f32::from_bits(b)) >=
+/// code`, for `code >= 1` (0 has code 0 and 1.0 has 255, so it exists and is above 0): a bracket grown
+/// from the estimate by doubling steps, then bisection inside it.
+fn srgb8_step(code: u8) -> u32 {
+    let one = 1f32.to_bits();
+    let at_least = |bits: u32| to_srgb8_direct(f32::from_bits(bits)) >= code;
+    let guess = srgb_decode((f32::from(code) - 0.5) / 255.0)
+        .to_bits()
+        .min(one);
+    // The answer lies in lo..=hi, and `at_least(hi)`.
+    let (mut lo, mut hi);
+    let mut step = 1u32;
+    if at_least(guess) {
+        hi = guess;
+        lo = guess.saturating_sub(step);
+        while lo > 0 && at_least(lo) {
+            hi = lo;
+            step = step.saturating_mul(2);
+            lo = lo.saturating_sub(step);
+        }
+    } else {
+        lo = guess + 1;
+        hi = guess.saturating_add(step).min(one);
+        while !at_least(hi) {
+            lo = hi + 1;
+            step = step.saturating_mul(2);
+            hi = hi.saturating_add(step).min(one);
+        }
+    }
+    while lo < hi {
+        let mid = lo + (hi - lo) / 2;
+        if at_least(mid) {
+            hi = mid;
+        } else {
+            lo = mid + 1;
+        }
+    }
+    lo
 }
 
 /// Linear RGB pixels, row-major, top row first.
@@ -222,6 +254,22 @@ mod tests {
     /// The table search gives the code of the transfer function: on every 61st bit pattern of
     /// `[0, 1]` (17 million values), on the 2,000 patterns either side of each step, and on values
     /// outside `[0, 1]`, infinities and NaN.
+    #[test]
+    fn srgb8_steps_equal_a_bisection_of_the_whole_range() {
+        for code in 1..=255u8 {
+            let (mut lo, mut hi) = (0u32, 1f32.to_bits());
+            while lo < hi {
+                let mid = lo + (hi - lo) / 2;
+                if to_srgb8_direct(f32::from_bits(mid)) >= code {
+                    hi = mid;
+                } else {
+                    lo = mid + 1;
+                }
+            }
+            assert_eq!(srgb8_step(code), lo, "code {code}");
+        }
+    }
+
     #[test]
     fn srgb8_by_table_is_the_transfer_function() {
         let one = 1f32.to_bits();
