@@ -1,10 +1,10 @@
 //! Reading scene files and parsing them into storage lent from `Vec`s.
 
 use std::fmt;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use snell_core::{Light, Material, Object, Real, TexelFormat, Texture, TriangleUv};
-use snell_dsl::{MaterialName, NamedImage, SceneBuffers};
+use snell_dsl::{ErrorKind, MaterialName, NamedImage, SceneBuffers};
 
 use crate::texels::Texels;
 
@@ -172,9 +172,31 @@ pub fn with_scene<R: Real, T>(
                     &images,
                 );
             let parsed = snell_dsl::parse_scene::<R>(src, buffers).map_err(|e| {
-                let mut message = e.report(file, src).to_string();
+                let report = e.report(file, src).to_string();
+                // A name the parser was not lent because its file failed to load: that failure, at
+                // the place the scene names it (the report's first line replaced, its source line and
+                // caret kept).
+                let failed = (e.kind == ErrorKind::UnknownImage)
+                    .then(|| {
+                        failures
+                            .iter()
+                            .find(|f| f.name == e.found.trim_matches('"'))
+                    })
+                    .flatten();
+                if let Some(f) = failed {
+                    let rest = report.split_once('\n').map_or("", |(_, rest)| rest);
+                    return CliError::new(format!(
+                        "{file}:{}:{}: error: image {:?} ({}): {}\n{rest}",
+                        e.line,
+                        e.column,
+                        f.name,
+                        f.path.display(),
+                        f.why
+                    ));
+                }
+                let mut message = report;
                 for f in &failures {
-                    message.push_str(&f.message);
+                    message.push_str(&f.to_string());
                     message.push('\n');
                 }
                 CliError::new(message)
@@ -224,20 +246,42 @@ pub fn with_scene<R: Real, T>(
 /// scene file `file`, as RGB888 texels under the names the scene writes. Files that cannot be read are
 /// returned as errors beside the others; the parser then reports the texture that names them, with its
 /// location, and the caller adds these messages.
-pub fn load_images(file: &str, src: &str) -> (Vec<(String, Texels)>, Vec<CliError>) {
+pub fn load_images(file: &str, src: &str) -> (Vec<(String, Texels)>, Vec<ImageFailure>) {
     let dir = Path::new(file).parent().unwrap_or(Path::new(""));
     let mut loaded: Vec<(String, Texels)> = Vec::new();
-    let mut failures = Vec::new();
+    let mut failures: Vec<ImageFailure> = Vec::new();
     for name in snell_dsl::image_files(src) {
-        if loaded.iter().any(|(n, _)| n == name) {
+        if loaded.iter().any(|(n, _)| n == name) || failures.iter().any(|f| f.name == name) {
             continue;
         }
-        match crate::texels::load(&dir.join(name), TexelFormat::Rgb888) {
+        let path = dir.join(name);
+        match crate::texels::load_or_why(&path, TexelFormat::Rgb888) {
             Ok(t) => loaded.push((name.to_string(), t)),
-            Err(e) => failures.push(e),
+            Err(why) => failures.push(ImageFailure {
+                name: name.to_string(),
+                path,
+                why,
+            }),
         }
     }
     (loaded, failures)
+}
+
+/// An image a scene names that could not be loaded.
+#[derive(Debug)]
+pub struct ImageFailure {
+    /// The name as the scene writes it.
+    pub name: String,
+    /// Where it was looked for (relative to the scene's directory).
+    pub path: PathBuf,
+    /// Why it could not be loaded (`cannot read image: ...`).
+    pub why: String,
+}
+
+impl fmt::Display for ImageFailure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: error: {}", self.path.display(), self.why)
+    }
 }
 
 /// Heap storage for a scene's BVH, lent to the core.

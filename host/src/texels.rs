@@ -84,11 +84,16 @@ pub fn convert(
 /// # Errors
 /// A [`CliError`] naming the file: unreadable, not an image, or too large.
 pub fn load(path: &Path, format: TexelFormat) -> Result<Texels, CliError> {
-    let img = image::open(path)
-        .map_err(|e| CliError::new(format!("{}: error: cannot read image: {e}", path.display())))?;
+    load_or_why(path, format)
+        .map_err(|why| CliError::new(format!("{}: error: {why}", path.display())))
+}
+
+/// [`load`], failing with the reason alone (`cannot read image: ...`, or why the texels cannot hold it),
+/// for a caller that says where the file was named.
+pub fn load_or_why(path: &Path, format: TexelFormat) -> Result<Texels, String> {
+    let img = image::open(path).map_err(|e| format!("cannot read image: {e}"))?;
     let rgb = img.to_rgb8();
-    convert(rgb.as_raw(), rgb.width(), rgb.height(), format)
-        .map_err(|e| CliError::new(format!("{}: error: {e}", path.display())))
+    convert(rgb.as_raw(), rgb.width(), rgb.height(), format).map_err(|e| e.to_string())
 }
 
 #[cfg(test)]

@@ -73,11 +73,20 @@ fn a_missing_image_is_a_located_error_with_the_reason() {
     let o = snell(&["check", scene.to_str().unwrap()]);
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
+    // One message, at the place the scene names the file: the file looked for and why it failed,
+    // then the line and a caret.
+    let first = err.lines().next().unwrap_or("");
     assert!(
-        err.contains("scene.snl:2:24: error: no image `\"nope.png\"` was lent to the parser"),
+        first.contains("scene.snl:2:24: error: image \"nope.png\" ("),
         "{err}"
     );
-    assert!(err.contains("nope.png: error: cannot read image"), "{err}");
+    assert!(first.contains("nope.png): cannot read image: "), "{err}");
+    assert_eq!(
+        err.lines().nth(1),
+        Some("texture t image { file \"nope.png\" }"),
+        "{err}"
+    );
+    assert!(!err.contains("was lent to the parser"), "{err}");
 }
 
 #[test]
