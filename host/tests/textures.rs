@@ -124,3 +124,75 @@ fn texels_converts_png_to_raw_texels() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("none.png: error: cannot read image"));
 }
+
+/// A PNG claiming 60000x60000 RGB pixels (10.8 GB decoded) in 69 bytes: its one data chunk holds a
+/// single byte (a stored zlib block).
+fn png_claiming_60000_squared() -> Vec<u8> {
+    fn crc32(bytes: &[u8]) -> u32 {
+        let mut c = !0u32;
+        for &b in bytes {
+            c ^= u32::from(b);
+            for _ in 0..8 {
+                c = if c & 1 != 0 {
+                    0xEDB8_8320 ^ (c >> 1)
+                } else {
+                    c >> 1
+                };
+            }
+        }
+        !c
+    }
+    let mut ihdr = b"IHDR".to_vec();
+    ihdr.extend_from_slice(&60000u32.to_be_bytes());
+    ihdr.extend_from_slice(&60000u32.to_be_bytes());
+    ihdr.extend_from_slice(&[8, 2, 0, 0, 0]);
+    let mut png = b"\x89PNG\r\n\x1a\n".to_vec();
+    png.extend_from_slice(&13u32.to_be_bytes());
+    png.extend_from_slice(&ihdr);
+    png.extend_from_slice(&crc32(&ihdr).to_be_bytes());
+    let mut idat = b"IDAT".to_vec();
+    idat.extend_from_slice(&[
+        0x78, 0x01, 0x01, 0x01, 0x00, 0xFE, 0xFF, 0x00, 0x00, 0x01, 0x00, 0x01,
+    ]);
+    png.extend_from_slice(&12u32.to_be_bytes());
+    png.extend_from_slice(&idat);
+    png.extend_from_slice(&crc32(&idat).to_be_bytes());
+    png.extend_from_slice(&0u32.to_be_bytes());
+    png.extend_from_slice(b"IEND");
+    png.extend_from_slice(&crc32(b"IEND").to_be_bytes());
+    png
+}
+
+#[test]
+fn an_image_claiming_more_pixels_than_memory_allows_is_a_located_error() {
+    let dir = tmp("bomb");
+    std::fs::write(dir.join("bomb.png"), png_claiming_60000_squared()).unwrap();
+    let scene = dir.join("scene.snl");
+    std::fs::write(
+        &scene,
+        "snell 1\ntexture t image { file \"bomb.png\" }\nmaterial m { lambert { texture t } }\n",
+    )
+    .unwrap();
+    let out = dir.join("out.png");
+    let o = snell(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.lines()
+            .next()
+            .unwrap_or("")
+            .contains("scene.snl:2:24: error: image \"bomb.png\" ("),
+        "{err}"
+    );
+    // The decoder's own limit refuses it before allocating (not a missing chunk, not an abort).
+    assert!(
+        err.contains("cannot read image: Memory limit exceeded"),
+        "{err}"
+    );
+    assert!(!out.exists());
+}
