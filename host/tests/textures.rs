@@ -125,6 +125,19 @@ fn texels_converts_png_to_raw_texels() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("none.png: error: cannot read image"));
 }
 
+/// `snell render` of the scene text `src`, written to `scene.snl` in `dir`, to `out.png` there.
+fn render_in(dir: &Path, src: &str) -> (Output, PathBuf) {
+    let (scene, out) = (dir.join("scene.snl"), dir.join("out.png"));
+    std::fs::write(&scene, src).unwrap();
+    let args = [
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ];
+    (snell(&args), out)
+}
+
 /// A PNG claiming 60000x60000 RGB pixels (10.8 GB decoded) in 69 bytes: its one data chunk holds a
 /// single byte (a stored zlib block).
 fn png_claiming_60000_squared() -> Vec<u8> {
@@ -167,19 +180,9 @@ fn png_claiming_60000_squared() -> Vec<u8> {
 fn an_image_claiming_more_pixels_than_memory_allows_is_a_located_error() {
     let dir = tmp("bomb");
     std::fs::write(dir.join("bomb.png"), png_claiming_60000_squared()).unwrap();
-    let scene = dir.join("scene.snl");
-    std::fs::write(
-        &scene,
-        "snell 1\ntexture t image { file \"bomb.png\" }\nmaterial m { lambert { texture t } }\n",
-    )
-    .unwrap();
-    let out = dir.join("out.png");
-    let o = snell(&[
-        "render",
-        scene.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-    ]);
+    let src =
+        "snell 1\ntexture t image { file \"bomb.png\" }\nmaterial m { lambert { texture t } }\n";
+    let (o, out) = render_in(&dir, src);
     assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
