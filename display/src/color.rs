@@ -245,7 +245,7 @@ impl DisplayColor for Rgb565 {
     #[inline]
     fn encode(c: LinearRgb16) -> Rgb565 {
         // `Rgb888::new(srgb8(c.r), srgb8(c.g), srgb8(c.b)).into()`, by tables of the channels' depths,
-        // indexed by each value's top byte.
+        // indexed by each value's bucket (its top 9 bits for red and blue, 10 for green).
         Rgb565::new(
             thresholds_at_most(&RGB565_NEXT_5, &RGB565_STARTS_5, 7, c.r),
             thresholds_at_most(&RGB565_NEXT_6, &RGB565_STARTS_6, 6, c.g),

@@ -16,7 +16,8 @@ pub mod texels;
 
 pub use aov::{encode_pfm, render_aov, save_exr, save_pfm, Aov};
 pub use load::{
-    load_images, read_scene_file, with_scene, AccelStorage, CliError, LoadedScene, SceneFormat,
+    load_images, read_scene_file, with_scene, AccelStorage, CliError, ImageFailure, LoadedScene,
+    SceneFormat,
 };
 pub use output::{save_png, srgb_decode, srgb_encode, to_srgb8, write_atomic, LinearImage};
 pub use render::{

@@ -4,7 +4,7 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 
 use snell_core::{Light, Material, Object, Real, TexelFormat, Texture, TriangleUv};
-use snell_dsl::{ErrorKind, MaterialName, NamedImage, SceneBuffers};
+use snell_dsl::{ErrorKind, MaterialName, NamedImage, ParseError, SceneBuffers};
 
 use crate::texels::Texels;
 
@@ -49,41 +49,35 @@ pub fn read_scene_file(path: &Path) -> Result<String, CliError> {
 
 /// The report for a scene file whose bytes stop being UTF-8 at `at`: the place as `FILE:LINE:COL`
 /// (the column in characters, as the parser counts it), the offending byte, and the line up to it with a
-/// caret under the byte.
+/// caret under the byte, shown as the parser's reports show a line.
 fn not_utf8(path: &Path, bytes: &[u8], at: usize) -> CliError {
     // Everything before `at` is valid UTF-8 by definition of `valid_up_to`.
     let valid = std::str::from_utf8(&bytes[..at]).unwrap_or_default();
     let line_start = valid.rfind('\n').map_or(0, |i| i + 1);
-    let line = valid.matches('\n').count() + 1;
-    let before = &valid[line_start..];
-    let column = before.chars().count() + 1;
-    // The line as far as it is text, control characters but tabs replaced as the parser's reports do,
-    // at most 100 characters before the caret.
-    let skip = before.chars().count().saturating_sub(100);
-    let shown: String = before
-        .chars()
-        .skip(skip)
-        .map(|c| {
-            if c.is_control() && c != '\t' {
-                '\u{fffd}'
-            } else {
-                c
-            }
-        })
-        .collect();
-    let caret: String = shown
-        .chars()
-        .map(|c| if c == '\t' { '\t' } else { ' ' })
-        .collect();
+    let place = ParseError {
+        line: valid.matches('\n').count() + 1,
+        column: valid[line_start..].chars().count() + 1,
+        offset: at,
+        kind: ErrorKind::Expected("UTF-8 text"),
+        found: "",
+    };
+    let byte = bytes.get(at).copied().unwrap_or(0);
+    relabelled(
+        &path.display().to_string(),
+        valid,
+        &place,
+        format_args!("scene is not UTF-8 text (byte 0x{byte:02X} at offset {at})"),
+    )
+}
+
+/// The parser's report of `e` in `src` with its message replaced by `message`: the place, then the
+/// source line and caret as [`snell_dsl::Report`] shows them.
+fn relabelled(file: &str, src: &str, e: &ParseError<'_>, message: fmt::Arguments<'_>) -> CliError {
+    let report = e.report(file, src).to_string();
+    let rest = report.split_once('\n').map_or("", |(_, rest)| rest);
     CliError::new(format!(
-        "{}:{}:{}: error: scene is not UTF-8 text (byte 0x{:02X} at offset {})\n{}\n{}^",
-        path.display(),
-        line,
-        column,
-        bytes.get(at).copied().unwrap_or(0),
-        at,
-        shown,
-        caret
+        "{file}:{}:{}: error: {message}\n{rest}",
+        e.line, e.column
     ))
 }
 
@@ -172,29 +166,20 @@ pub fn with_scene<R: Real, T>(
                     &images,
                 );
             let parsed = snell_dsl::parse_scene::<R>(src, buffers).map_err(|e| {
-                let report = e.report(file, src).to_string();
                 // A name the parser was not lent because its file failed to load: that failure, at
-                // the place the scene names it (the report's first line replaced, its source line and
-                // caret kept).
-                let failed = (e.kind == ErrorKind::UnknownImage)
-                    .then(|| {
-                        failures
-                            .iter()
-                            .find(|f| f.name == e.found.trim_matches('"'))
-                    })
-                    .flatten();
+                // the place the scene names it.
+                let failed = if e.kind == ErrorKind::UnknownImage {
+                    failures
+                        .iter()
+                        .find(|f| f.name == e.found.trim_matches('"'))
+                } else {
+                    None
+                };
                 if let Some(f) = failed {
-                    let rest = report.split_once('\n').map_or("", |(_, rest)| rest);
-                    return CliError::new(format!(
-                        "{file}:{}:{}: error: image {:?} ({}): {}\n{rest}",
-                        e.line,
-                        e.column,
-                        f.name,
-                        f.path.display(),
-                        f.why
-                    ));
+                    let why = format_args!("image {:?} ({}): {}", f.name, f.path.display(), f.why);
+                    return relabelled(file, src, &e, why);
                 }
-                let mut message = report;
+                let mut message = e.report(file, src).to_string();
                 for f in &failures {
                     message.push_str(&f.to_string());
                     message.push('\n');
@@ -244,8 +229,8 @@ pub fn with_scene<R: Real, T>(
 
 /// Reads the image files a scene names ([`snell_dsl::image_files`]), relative to the directory of the
 /// scene file `file`, as RGB888 texels under the names the scene writes. Files that cannot be read are
-/// returned as errors beside the others; the parser then reports the texture that names them, with its
-/// location, and the caller adds these messages.
+/// returned as failures beside the others: the parser then refuses the texture that names one, and
+/// [`with_scene`] reports the failure at that place.
 pub fn load_images(file: &str, src: &str) -> (Vec<(String, Texels)>, Vec<ImageFailure>) {
     let dir = Path::new(file).parent().unwrap_or(Path::new(""));
     let mut loaded: Vec<(String, Texels)> = Vec::new();

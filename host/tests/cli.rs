@@ -287,14 +287,14 @@ fn a_non_utf8_scene_is_an_error_not_a_panic() {
         stderr(&o)
     );
     // On a later line: the place is that line and the column of the byte, in characters; the line is
-    // shown up to the byte with a caret under it.
+    // shown up to the byte with a caret under it, as every parse error's report shows its line.
     std::fs::write(&scene, b"snell 1\nimage 64 48 # \xc3\xa9t\xe9\n").unwrap();
     let o = snell(&["check", scene.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
     assert_eq!(
         stderr(&o),
         format!(
-            "{}:2:17: error: scene is not UTF-8 text (byte 0xE9 at offset 25)\nimage 64 48 # \u{e9}t\n                ^\n",
+            "{}:2:17: error: scene is not UTF-8 text (byte 0xE9 at offset 25)\nimage 64 48 # \u{e9}t\n                ^\n\n",
             scene.display()
         )
     );
