@@ -91,7 +91,7 @@ pub fn check_memory(
 ///
 /// The pool of each thread count is built the first time it is asked for and kept for the life of the
 /// process, so that a render and its sRGB encoding, or a benchmark's many renders, do not each start and
-/// join their threads (about a tenth of a millisecond a pool, 1% of a 320x240 render).
+/// join their threads.
 pub fn in_pool<T: Send>(options: RenderOptions, f: impl FnOnce() -> T + Send) -> T {
     pool(options.threads.unwrap_or(0)).install(f)
 }
