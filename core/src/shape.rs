@@ -356,6 +356,34 @@ impl<R: Real> Shape<R> {
         Ok(Shape::Box(AaBox { min, max }))
     }
 
+    /// True when a ray that leaves this shape's surface from one of its hits, from an origin offset off
+    /// the surface to the side it leaves to ([`offset_ray_origin_to`](crate::ray::offset_ray_origin_to)),
+    /// cannot meet the shape again: `back` is that side, against the hit's geometric normal (`false`:
+    /// along it). Flat shapes (planes, triangles, parallelograms, disks) on either side: the origin is
+    /// off their plane on the side the ray heads to. Spheres, boxes and cones when the ray leaves
+    /// outward (against the normal of an inside-out cone, which points in): from outside a convex
+    /// body (a cone's surface bounds a convex frustum), heading away from its surface. Not a ray
+    /// leaving inward, which may meet the far side.
+    ///
+    /// It is exact up to the rounding of the side itself: a box's normal is an axis, exact; a plane's
+    /// is the one its test divides by, so a ray the side test sends away the plane test finds heading
+    /// away too; a curved surface's normal carries its hit's rounding, so a ray leaving it within that
+    /// of the tangent plane may in exact arithmetic graze the surface again, which a search could only
+    /// report as a hit where the ray leaves (self-intersection). The re-intersection suite
+    /// (`tests/tests/reintersect.rs`) checks each shape's own test against this at many scales.
+    #[inline]
+    pub fn leaves_clear(&self, back: bool) -> bool {
+        match self {
+            Shape::Plane(_)
+            | Shape::Triangle(_)
+            | Shape::Parallelogram(_)
+            | Shape::Disk(_)
+            | Shape::SmoothTriangle(_) => true,
+            Shape::Sphere(_) | Shape::Box(_) => !back,
+            Shape::Cone(c) => back == c.inside_out,
+        }
+    }
+
     /// [`Shape::intersect`] with a sphere's hit left as its distance: the nearest-hit loops complete
     /// only the winner ([`Shape::complete`]), and shadow rays never.
     ///

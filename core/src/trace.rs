@@ -75,6 +75,10 @@ pub struct Stats {
     /// Object tests not made for primary rays: tests of an object whose image window (the projection of
     /// its bounds, see [`PrimaryCull`]) does not hold the pixel, in scenes searched as a flat list.
     pub primary_tests_culled: u64,
+    /// Object tests not made for rays leaving a surface: the test of the object a reflection, refraction
+    /// or shadow ray leaves, where it cannot meet that object again ([`Shape::leaves_clear`]), in scenes
+    /// searched as a flat list.
+    pub leaving_tests_skipped: u64,
     /// Pixels whose trace stopped at [`MAX_RAYS_PER_PIXEL`] ray segments with rays still pending (those
     /// are dropped).
     pub ray_limit_hits: u64,
@@ -108,6 +112,7 @@ impl Stats {
         self.ray_limit_hits += o.ray_limit_hits;
         self.shadow_rays_skipped += o.shadow_rays_skipped;
         self.primary_tests_culled += o.primary_tests_culled;
+        self.leaving_tests_skipped += o.leaving_tests_skipped;
         self.non_finite_samples += o.non_finite_samples;
         self.saturations += o.saturations;
         self.max_ray_stack = self.max_ray_stack.max(o.max_ray_stack);
@@ -197,6 +202,10 @@ pub struct PendingRay<R, const M: usize> {
     pub kind: RayKind,
     /// Media the ray is inside.
     pub media: IorStack<M>,
+    /// The objects its first query is tested against, bit `i` for object `i` (`u32::MAX`: all of
+    /// them): in scenes searched as a flat list, a primary ray's culled set, or all but the object a
+    /// ray leaves where it cannot meet it again ([`Shape::leaves_clear`]).
+    pub mask: u32,
 }
 
 /// The fixed-capacity stack of pending rays of one pixel. A depth-first trace with at most two children per
@@ -374,6 +383,11 @@ pub struct Renderer<'s, 'a, R, const RAYS: usize = 16, const MEDIA: usize = 8> {
     skip_dark_lights: bool,
     shadow_cache: bool,
     primary_culling: bool,
+    leaving_skips: bool,
+    /// Per side a ray leaves a surface to (along its geometric normal, against it), the objects it
+    /// cannot meet again once it leaves them to that side ([`Shape::leaves_clear`]): bit `i` for object
+    /// `i`; none where the scene is searched through a BVH or the skipping is off.
+    leave_clear: [ObjectMask; 2],
 }
 
 fn finite_non_negative<R: Real>(c: Rgb<R>) -> bool {
@@ -427,7 +441,26 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             skip_dark_lights: true,
             shadow_cache: true,
             primary_culling: true,
-        })
+            leaving_skips: true,
+            leave_clear: [0; 2],
+        }
+        .with_leave_clear())
+    }
+
+    /// `self` with [`Renderer::leave_clear`] made for its scene, search and setting.
+    fn with_leave_clear(mut self) -> Self {
+        let objects = self.scene.objects;
+        self.leave_clear = [0; 2];
+        if self.leaving_skips && !self.uses_bvh() && objects.len() <= FLAT_LIST_MAX {
+            for (i, o) in objects.iter().enumerate() {
+                for (side, clear) in self.leave_clear.iter_mut().enumerate() {
+                    if o.shape.leaves_clear(side == 1) {
+                        *clear |= 1 << i;
+                    }
+                }
+            }
+        }
+        self
     }
 
     /// Validates and analyses a scene, and accelerates its queries with `bvh` (built over
@@ -442,13 +475,14 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         if scene.objects.len() > FLAT_LIST_MAX {
             r.bvh = Some(bvh);
         }
-        Ok(r)
+        Ok(r.with_leave_clear())
     }
 
     /// Uses `bvh` whatever the scene's size (benchmarks compare it with the flat list this way).
     #[cfg(feature = "bvh")]
     pub fn force_bvh(&mut self, bvh: Bvh<'s, R>) {
         self.bvh = Some(bvh);
+        *self = self.with_leave_clear();
     }
 
     /// Whether shadow rays toward a light whose unshadowed light at the point is 0 are skipped (the
@@ -465,6 +499,15 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     /// cache saves.
     pub fn set_shadow_cache(&mut self, on: bool) {
         self.shadow_cache = on;
+    }
+
+    /// Whether a ray leaving a surface skips the test of the object it leaves where it cannot meet it
+    /// again (the default; [`Shape::leaves_clear`], [`Stats::leaving_tests_skipped`]), in scenes
+    /// searched as a flat list. Such a test could only find the surface the ray leaves: turning the
+    /// skipping off only measures what it saves.
+    pub fn set_leaving_skips(&mut self, on: bool) {
+        self.leaving_skips = on;
+        *self = self.with_leave_clear();
     }
 
     /// Whether primary rays are tested only against the objects whose image window holds their pixel
@@ -655,20 +698,31 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         self.intersect_until(ray, t_max, &|_| false)
     }
 
-    /// The nearest hit of a primary ray among the objects of `mask` (bit `i` for object `i`): a mask of
-    /// [`PrimaryCull`], for a flat list of at most [`FLAT_LIST_MAX`] objects; callers take
-    /// [`Renderer::intersect`] for [`ALL_OBJECTS`]. A BVH ignores `mask`.
+    /// The nearest hit of a ray with `t < t_max` among the objects of `mask` (bit `i` for object `i`):
+    /// a mask of [`PrimaryCull`], or all objects but the one a ray leaves ([`Shape::leaves_clear`]),
+    /// for a flat list of at most [`FLAT_LIST_MAX`] objects; callers take [`Renderer::intersect_until`]
+    /// for [`ALL_OBJECTS`]. Stops at the first hit on an object for which `stop(index)` holds. A BVH
+    /// ignores `mask`.
     #[inline]
-    fn intersect_primary(&self, ray: &Ray<R>, mask: ObjectMask) -> Option<(Hit<R>, usize)> {
-        // Culling is for flat lists (`Renderer::row_cull` gives a BVH no mask): searched whole.
+    fn intersect_among(
+        &self,
+        ray: &Ray<R>,
+        t_max: R,
+        mask: ObjectMask,
+        stop: &dyn Fn(usize) -> bool,
+    ) -> Option<(Hit<R>, usize)> {
+        // The masks are for flat lists (a BVH gets none): searched whole.
         #[cfg(feature = "bvh")]
         if let Some(bvh) = &self.bvh {
-            return bvh.intersect_until(self.scene.objects, ray, R::INFINITY, &|_| false);
+            return bvh.intersect_until(self.scene.objects, ray, t_max, stop);
         }
         let objects = self.scene.objects;
         debug_assert!(mask != ALL_OBJECTS && objects.len() <= FLAT_LIST_MAX);
+        let done = |best: Option<(Candidate<R>, usize)>| {
+            best.and_then(|(c, i)| Some((objects[i].shape.complete(ray, c)?, i)))
+        };
         let mut best: Option<(Candidate<R>, usize)> = None;
-        let mut t_max = R::INFINITY;
+        let mut t_max = t_max;
         // The mask's set bits are the objects to test, in order.
         let mut rest = mask;
         while rest != 0 {
@@ -676,11 +730,31 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             rest &= rest - 1;
             let Some(o) = objects.get(i) else { break };
             if let Some(c) = o.shape.candidate(ray, t_max) {
+                if stop(i) {
+                    return done(Some((c, i)));
+                }
                 t_max = c.t();
                 best = Some((c, i));
             }
         }
-        best.and_then(|(c, i)| Some((objects[i].shape.complete(ray, c)?, i)))
+        done(best)
+    }
+
+    /// The nearest hit of a primary ray among the objects of `mask` ([`Renderer::intersect_among`]).
+    #[inline]
+    fn intersect_primary(&self, ray: &Ray<R>, mask: ObjectMask) -> Option<(Hit<R>, usize)> {
+        self.intersect_among(ray, R::INFINITY, mask, &|_| false)
+    }
+
+    /// The nearest hit along `ray` among the objects of `mask`: [`Renderer::intersect`] for all of
+    /// them, [`Renderer::intersect_among`] for fewer.
+    #[inline(always)]
+    fn intersect_masked(&self, ray: &Ray<R>, mask: ObjectMask) -> Option<(Hit<R>, usize)> {
+        if mask == ALL_OBJECTS {
+            self.intersect(ray, R::INFINITY)
+        } else {
+            self.intersect_primary(ray, mask)
+        }
     }
 
     /// [`Renderer::intersect`] that stops at the first hit on an object for which `stop(index)` holds
@@ -771,8 +845,15 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     ) -> Rgb<R> {
         if self.refracts() {
             self.trace_stack(ray, stats, obs, scratch, mask)
+        } else if cfg!(target_arch = "arm") || self.leave_clear != [0; 2] {
+            // Two chains on the desktop: one that skips the tests of the objects rays leave, and one
+            // for scenes where nothing can be skipped (BVH scenes), which then pay nothing for it
+            // (balls2 1.9% fewer instructions than with the one chain). One on ARM, whose flash would
+            // hold both. The ray stack has one: splitting it was measured to help no scene by more
+            // than 0.7%, and to cost the tinyraytracer scene 0.4%.
+            self.trace_chain::<true>(ray, stats, scratch, mask)
         } else {
-            self.trace_chain(ray, stats, scratch, mask)
+            self.trace_chain::<false>(ray, stats, scratch, mask)
         }
     }
 
@@ -793,6 +874,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             depth: 0,
             kind: RayKind::Primary,
             media: IorStack::new(),
+            mask,
         });
         stats.max_ray_stack = stats.max_ray_stack.max(1);
         let mut radiance = Rgb::BLACK;
@@ -808,9 +890,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                 RayKind::Reflection => stats.reflection_rays += 1,
                 RayKind::Refraction => stats.refraction_rays += 1,
             }
-            // The primary ray is the first popped: only its first query is culled.
-            let first = if segments == 1 { mask } else { ALL_OBJECTS };
-            radiance += self.trace_segment(p, &mut stack, stats, obs, scratch, first);
+            radiance += self.trace_segment(p, &mut stack, stats, obs, scratch);
         }
         finish_sample(radiance, stats)
     }
@@ -822,8 +902,11 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     /// dielectric interfaces and absorbing segments.
     // Inlined into the span loops on the desktop: no call and frame per pixel (x86-64: the business card
     // 1.7% fewer instructions, with `intersect_until` inlined too); left to LLVM on ARM.
+    //
+    // `LEAVING`: whether rays leaving a surface skip the object they leave ([`Renderer::leave_clear`]);
+    // without, the masks are constant and fold away.
     #[cfg_attr(not(target_arch = "arm"), inline(always))]
-    fn trace_chain(
+    fn trace_chain<const LEAVING: bool>(
         &self,
         ray: Ray<R>,
         stats: &mut Stats,
@@ -837,17 +920,14 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         // One ray pending at a time, as on the stack.
         stats.max_ray_stack = stats.max_ray_stack.max(1);
         let mut ray = ray;
+        let mut mask = mask;
         let mut beta = Rgb::WHITE;
         let mut depth = 0u8;
         let mut radiance = Rgb::BLACK;
         stats.primary_rays += 1;
         // At most `max_depth + 1 <= 256` segments: the ray limit cannot be reached.
         loop {
-            let hit = if depth == 0 && mask != ALL_OBJECTS {
-                self.intersect_primary(&ray, mask)
-            } else {
-                self.intersect(&ray, R::INFINITY)
-            };
+            let hit = self.intersect_masked(&ray, mask);
             let Some((h, obj)) = hit else {
                 radiance += beta * self.escaped(&ray);
                 break;
@@ -863,7 +943,8 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                 &materials[mat_index as usize]
             };
             let Arrival { nf, c1, nsf, .. } = Arrival::at(&ray, &h);
-            let mut origins = Origins::new(&h);
+            let leave_clear = if LEAVING { self.leave_clear } else { [0; 2] };
+            let mut origins = Origins::new(&h, obj, leave_clear);
             let (lit, reflect_weight) = self.shade::<false>(
                 mat,
                 &h,
@@ -889,7 +970,8 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                 stats.pruned_contribution += 1;
                 break;
             }
-            ray = mirror_ray(&ray, nf, nsf, c1, &mut origins);
+            (ray, mask) = mirror_ray(&ray, nf, nsf, c1, &mut origins);
+            stats.leaving_tests_skipped += u64::from(mask != ALL_OBJECTS);
             beta = next;
             depth += 1;
             stats.reflection_rays += 1;
@@ -906,12 +988,14 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         stats: &mut Stats,
         obs: &mut O,
         scratch: &mut TraceScratch<R>,
-        first: ObjectMask,
     ) -> Rgb<R> {
         let scene = self.scene;
         let materials = scene.materials;
         let mut ray = p.ray;
-        let mut mask = first;
+        let mut mask = p.mask;
+        if p.kind != RayKind::Primary {
+            stats.leaving_tests_skipped += u64::from(mask != ALL_OBJECTS);
+        }
         let mut media = p.media;
         let mut beta = p.beta;
         let mut crossings = 0u32;
@@ -919,11 +1003,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         // stack).
         let TraceScratch { occluders, shaded } = scratch;
         loop {
-            let hit = if mask == ALL_OBJECTS {
-                self.intersect(&ray, R::INFINITY)
-            } else {
-                self.intersect_primary(&ray, mask)
-            };
+            let hit = self.intersect_masked(&ray, mask);
             mask = ALL_OBJECTS;
             // Without refraction no path enters a medium.
             let current = if self.refracts() {
@@ -1038,7 +1118,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                 );
             }
 
-            let mut origins = Origins::new(&h);
+            let mut origins = Origins::new(&h, obj, self.leave_clear);
             let (radiance, reflect_weight) = self.shade::<true>(
                 mat,
                 &h,
@@ -1054,7 +1134,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
 
             // Children: refraction first so that the reflection is traced first (either order is correct).
             if let Some((dir, w, next)) = refracted {
-                let origin = origins.toward(dir);
+                let (origin, mask) = origins.toward(dir);
                 self.push_child(
                     stack,
                     stats,
@@ -1065,20 +1145,23 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                         depth: p.depth.saturating_add(1),
                         kind: RayKind::Refraction,
                         media: next,
+                        mask,
                     },
                 );
             }
             if !reflect_weight.is_black() {
+                let (ray, mask) = mirror_ray(&ray, nf, nsf, c1, &mut origins);
                 self.push_child(
                     stack,
                     stats,
                     p.depth,
                     PendingRay {
-                        ray: mirror_ray(&ray, nf, nsf, c1, &mut origins),
+                        ray,
                         beta: beta * reflect_weight,
                         depth: p.depth.saturating_add(1),
                         kind: RayKind::Reflection,
                         media,
+                        mask,
                     },
                 );
             }
@@ -1333,7 +1416,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     #[cfg_attr(all(target_arch = "arm", not(target_has_atomic = "32")), inline)]
     fn shadow(
         &self,
-        origin: Vec3<R>,
+        (origin, first): (Vec3<R>, ObjectMask),
         dir: Vec3<R>,
         target: Vec3<R>,
         media: &IorStack<MEDIA>,
@@ -1341,6 +1424,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     ) -> Rgb<R> {
         let materials = self.scene.materials;
         let mut o = origin;
+        let mut mask = first;
         let mut media = *media;
         let mut tr = Rgb::WHITE;
         // One direction for the whole query, the remaining distance measured along it: a light lying on a
@@ -1354,7 +1438,14 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             stats.shadow_rays += 1;
             // Any opaque occluder ends the query, whichever is nearest: only transparent surfaces need
             // to be met in order.
-            let hit = self.intersect_until(&ray, dist, &|obj| self.opaque(obj));
+            let stop = |obj| self.opaque(obj);
+            let hit = if mask == ALL_OBJECTS {
+                self.intersect_until(&ray, dist, &stop)
+            } else {
+                stats.leaving_tests_skipped += 1;
+                self.intersect_among(&ray, dist, mask, &stop)
+            };
+            mask = ALL_OBJECTS;
             if hit.is_some_and(|(_, obj)| self.opaque(obj)) {
                 return Rgb::BLACK;
             }
@@ -1399,7 +1490,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     #[inline(always)]
     fn shadow_opaque(
         &self,
-        origin: Vec3<R>,
+        (origin, mask): (Vec3<R>, ObjectMask),
         dir: Vec3<R>,
         target: Vec3<R>,
         stats: &mut Stats,
@@ -1410,7 +1501,8 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             return Rgb::WHITE;
         }
         stats.shadow_rays += 1;
-        if self.occluded(&Ray::new(origin, dir), dist, last) {
+        stats.leaving_tests_skipped += u64::from(mask != ALL_OBJECTS);
+        if self.occluded(&Ray::new(origin, dir), dist, last, mask) {
             Rgb::BLACK
         } else {
             Rgb::WHITE
@@ -1436,10 +1528,32 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             .position(|o| o.shape.candidate(ray, t_max).is_some())
     }
 
-    /// [`Renderer::any_hit`] that tries the object in `last` first and remembers there the occluder it
-    /// finds ([`Occluders`]).
+    /// Whether an object of `mask` (not [`ALL_OBJECTS`]; a flat list's) lies along `ray` before
+    /// `t_max`.
     #[inline]
-    fn occluded(&self, ray: &Ray<R>, t_max: R, last: Option<&mut u32>) -> bool {
+    fn occluded_among(&self, ray: &Ray<R>, t_max: R, mask: ObjectMask) -> bool {
+        let objects = self.scene.objects;
+        let mut rest = mask;
+        while rest != 0 {
+            let i = rest.trailing_zeros() as usize;
+            rest &= rest - 1;
+            let Some(o) = objects.get(i) else { break };
+            if o.shape.candidate(ray, t_max).is_some() {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// [`Renderer::any_hit`] among the objects of `mask` that tries the object in `last` first and
+    /// remembers there the occluder it finds ([`Occluders`]).
+    #[cfg_attr(not(target_arch = "arm"), inline(always))]
+    #[cfg_attr(target_arch = "arm", inline)]
+    fn occluded(&self, ray: &Ray<R>, t_max: R, last: Option<&mut u32>, mask: ObjectMask) -> bool {
+        // Only a flat list has masks other than all objects.
+        if mask != ALL_OBJECTS {
+            return self.occluded_among(ray, t_max, mask);
+        }
         // A flat list is searched in about the time the remembered object alone takes.
         let (Some(last), true) = (last, self.shadow_cache && self.uses_bvh()) else {
             return self.any_hit(ray, t_max);
@@ -1509,34 +1623,53 @@ fn finish_sample<R: Real>(radiance: Rgb<R>, stats: &mut Stats) -> Rgb<R> {
 
 /// The origins of the rays that leave one hit, off its surface ([`offset_ray_origin`]): one per side of
 /// the surface, formed when a ray first leaves to that side and reused by the rest (a shadow ray and the
-/// mirror reflection usually leave to the same side). The same origins as forming each ray's own.
+/// mirror reflection usually leave to the same side). The same origins as forming each ray's own. With
+/// each, the objects a ray leaving to that side is tested against: all but the hit's own object where
+/// the ray cannot meet it again ([`Shape::leaves_clear`]).
 struct Origins<'h, R> {
     h: &'h Hit<R>,
     /// Towards the geometric normal, and against it.
     sides: [Option<Vec3<R>>; 2],
+    /// Per side, the objects a ray leaving to it is tested against.
+    masks: [ObjectMask; 2],
 }
 
 impl<'h, R: Real> Origins<'h, R> {
+    /// The origins of hit `h` on object `obj`; `leave_clear` as [`Renderer::leave_clear`].
     #[inline(always)]
-    fn new(h: &'h Hit<R>) -> Self {
+    fn new(h: &'h Hit<R>, obj: usize, leave_clear: [ObjectMask; 2]) -> Self {
+        // An object beyond the masks' bits is in a BVH scene, whose `leave_clear` is empty: whatever
+        // bit the shift gives it, nothing is left out.
+        let bit = 1u32.wrapping_shl(obj as u32);
         Self {
             h,
             sides: [None; 2],
+            masks: [!(leave_clear[0] & bit), !(leave_clear[1] & bit)],
         }
     }
 
-    /// The origin for a ray leaving along `w`. Out of line on the Cortex-M0, whose flash is the tighter
-    /// budget (three call sites per numeric type).
+    /// The origin for a ray leaving along `w`, and the objects it is to be tested against. Out of line
+    /// on the Cortex-M0, whose flash is the tighter budget (three call sites per numeric type).
     #[cfg_attr(
         not(all(target_arch = "arm", not(target_has_atomic = "32"))),
         inline(always)
     )]
     #[cfg_attr(all(target_arch = "arm", not(target_has_atomic = "32")), inline(never))]
-    fn toward(&mut self, w: Vec3<R>) -> Vec3<R> {
+    fn toward(&mut self, w: Vec3<R>) -> (Vec3<R>, ObjectMask) {
         let h = self.h;
-        let back = w.dot(h.n) < R::ZERO;
-        *self.sides[back as usize]
-            .get_or_insert_with(|| offset_ray_origin_to(h.p, h.p_error, h.n, back))
+        let wn = w.dot(h.n);
+        let back = wn < R::ZERO;
+        let origin = *self.sides[back as usize]
+            .get_or_insert_with(|| offset_ray_origin_to(h.p, h.p_error, h.n, back));
+        // A ray in the tangent plane is tested against everything, and so is every ray from a hit
+        // without a normal (a sphere's hit whose point rounding has moved to the centre, where it
+        // cannot be put back on the surface: the offset along a zero normal leaves the origin inside).
+        let mask = if wn != R::ZERO {
+            self.masks[back as usize]
+        } else {
+            ALL_OBJECTS
+        };
+        (origin, mask)
     }
 }
 
@@ -1544,7 +1677,8 @@ impl<'h, R: Real> Origins<'h, R> {
 /// normal `nsf`; where that would send the ray into the surface (smooth normals at grazing angles), the
 /// part below the geometric tangent plane is folded back above it, so the direction stays continuous
 /// across the switch and neighbouring facets agree. `nf` is the geometric normal on the side the ray
-/// arrives from and `c1 = -d . nf`.
+/// arrives from and `c1 = -d . nf`. With it, the objects it is to be tested against
+/// ([`Origins::toward`]).
 #[inline(always)]
 fn mirror_ray<R: Real>(
     ray: &Ray<R>,
@@ -1552,7 +1686,7 @@ fn mirror_ray<R: Real>(
     nsf: Vec3<R>,
     c1: R,
     origins: &mut Origins<'_, R>,
-) -> Ray<R> {
+) -> (Ray<R>, ObjectMask) {
     let cs = -ray.d.dot(nsf);
     let smooth = reflect(ray.d, nsf, cs);
     let below = smooth.dot(nf);
@@ -1563,7 +1697,8 @@ fn mirror_ray<R: Real>(
             .try_normalize()
             .unwrap_or_else(|| reflect(ray.d, nf, c1))
     };
-    Ray::new(origins.toward(dir), dir)
+    let (origin, mask) = origins.toward(dir);
+    (Ray::new(origin, dir), mask)
 }
 
 /// `s^e` for a Phong exponent: whole exponents up to 65535 (the usual case) by repeated squaring, which
@@ -1858,7 +1993,7 @@ mod tests {
                     uv: (R::ZERO, R::ZERO),
                     p_error: rng.point::<R>([0.0; 3], 1e-3).abs(),
                 };
-                let mut origins = Origins::new(&h);
+                let mut origins = Origins::new(&h, 0, [0; 2]);
                 for ray in 0..6 {
                     let w = match ray {
                         4 => Vec3::new(n.y, -n.x, R::ZERO),
@@ -1866,7 +2001,7 @@ mod tests {
                         _ => rng.point([0.0; 3], 1.0),
                     };
                     assert_eq!(
-                        origins.toward(w),
+                        origins.toward(w).0,
                         offset_ray_origin(h.p, h.p_error, h.n, w),
                         "seed {seed}, case {case}, ray {ray} ({}): w {w:?}, hit {h:?}",
                         R::NAME
@@ -1880,5 +2015,41 @@ mod tests {
         all::<f64>(seed);
         #[cfg(feature = "fixed")]
         all::<crate::Fixed>(seed);
+    }
+
+    /// A ray leaving a hit skips the hit's object only to a side its object leaves clear, and never
+    /// from a hit without a normal or along the tangent plane (found by the NFF fuzz suite: an `f32`
+    /// ray from 4e18 away met a sphere of radius 0.5 at its centre, with a zero normal, and the ray
+    /// leaving it must meet the sphere at 0.5).
+    #[test]
+    fn rays_skip_the_object_they_leave_only_off_a_normal() {
+        let n = Vec3::new(0.0f32, 0.0, 1.0);
+        let hit = |n| Hit {
+            t: 1.0f32,
+            p: Vec3::new(2.0, 3.0, 3.0),
+            n,
+            ns: n,
+            uv: (0.0, 0.0),
+            p_error: Vec3::splat(1e-7),
+        };
+        let (up, down) = (Vec3::new(0.6, 0.0, 0.8), Vec3::new(0.6, 0.0, -0.8));
+        let h = hit(n);
+        // Object 3 leaves the side along the normal clear, not the other.
+        let mut o = Origins::new(&h, 3, [1 << 3, 0]);
+        assert_eq!(o.toward(up).1, !(1 << 3));
+        assert_eq!(o.toward(down).1, ALL_OBJECTS);
+        assert_eq!(o.toward(Vec3::new(1.0, 0.0, 0.0)).1, ALL_OBJECTS);
+        // Another object's bits change nothing.
+        let mut o = Origins::new(&h, 2, [1 << 3, 1 << 3]);
+        assert_eq!(o.toward(up).1, ALL_OBJECTS);
+        // No normal: nothing skipped, to either side.
+        let h = hit(Vec3::ZERO);
+        let mut o = Origins::new(&h, 3, [1 << 3, 1 << 3]);
+        assert_eq!(o.toward(up).1, ALL_OBJECTS);
+        assert_eq!(o.toward(down).1, ALL_OBJECTS);
+        // Beyond the masks' bits (a BVH scene's objects, with nothing left clear): all objects.
+        let h = hit(n);
+        let mut o = Origins::new(&h, 40, [0, 0]);
+        assert_eq!(o.toward(up).1, ALL_OBJECTS);
     }
 }

@@ -303,7 +303,8 @@ pub fn check_work_bound(stats: &Stats, max_depth: u8, lights: usize, what: &str)
 
 /// Renders `scene` (depth capped at [`MAX_RENDER_DEPTH`]) at [`RENDER_SIZE`] with stacks of `RAYS` and
 /// `MEDIA` entries, through a BVH when it has more than `FLAT_LIST_MAX` objects, and checks the pixels
-/// and the work done; a scene without refraction (traced as a chain) is rendered again with the scene
+/// and the work done, and that culling primary rays and leaving out the object a ray leaves change
+/// neither; a scene without refraction (traced as a chain) is rendered again with the scene
 /// analysis off (on the ray stack), which must give the pixels and counters of the chain without the
 /// shadow cache. Returns the pixels and the statistics.
 ///
@@ -352,6 +353,25 @@ pub fn render_checked<R: Real, const RAYS: usize, const MEDIA: usize>(
         },
         se,
         "culling primary rays changed the counts ({}): {what}",
+        R::NAME
+    );
+    // Rays leaving a surface tested against the object they leave: the same pixels and counts, but
+    // for the tests left out.
+    let mut leaving = renderer;
+    leaving.set_leaving_skips(false);
+    let (pl, sl) = render(&leaving);
+    assert!(
+        pl == pixels,
+        "leaving out the object a ray leaves changed the pixels ({}): {what}",
+        R::NAME
+    );
+    assert_eq!(
+        Stats {
+            leaving_tests_skipped: 0,
+            ..stats
+        },
+        sl,
+        "leaving out the object a ray leaves changed the counts ({}): {what}",
         R::NAME
     );
     if !renderer.features().refraction {

@@ -11,8 +11,8 @@
 //! the core can slow a render by 40%, so the rounds of one run fall into a fast and a slow group). The
 //! table gives the median of the CPU times and, beside it, the fastest round. Each round also renders each scene on this thread
 //! with every shadow ray cast (no skipping of dark lights), with every shadow ray searched in full (no
-//! shadow cache) and with every primary ray tested against every object (no primary-ray culling), for
-//! what each saves.
+//! shadow cache), with every primary ray tested against every object (no primary-ray culling) and with
+//! every ray leaving a surface tested against the object it leaves, for what each saves.
 //!
 //! `cargo bench -p snell-host --bench peers [-- --rounds N]` (default 15 rounds).
 
@@ -67,6 +67,7 @@ struct Times {
     cpu_noskip: Vec<f64>,
     cpu_nocache: Vec<f64>,
     cpu_nocull: Vec<f64>,
+    cpu_noleave: Vec<f64>,
     pool1: Vec<f64>,
     pool2: Vec<f64>,
     ratio: Vec<f64>,
@@ -124,6 +125,13 @@ fn main() {
                         let cpu3 = thread_cpu();
                         render_here(&every, p.width, p.height);
                         let nocull = ms(thread_cpu() - cpu3);
+                        // The same render testing every ray leaving a surface against the object it
+                        // leaves.
+                        let mut leaving = *r;
+                        leaving.set_leaving_skips(false);
+                        let cpu4 = thread_cpu();
+                        render_here(&leaving, p.width, p.height);
+                        let noleave = ms(thread_cpu() - cpu4);
                         let opts = |n| RenderOptions {
                             threads: Some(n),
                             progress: false,
@@ -141,6 +149,7 @@ fn main() {
                             t.cpu_noskip.push(noskip);
                             t.cpu_nocache.push(nocache);
                             t.cpu_nocull.push(nocull);
+                            t.cpu_noleave.push(noleave);
                             t.pool1.push(pool1);
                             t.pool2.push(pool2);
                             t.ratio.push(pool1 / pool2);
@@ -206,6 +215,21 @@ fn main() {
             every,
             culled,
             culled / every
+        );
+    }
+    println!();
+    println!("| peer | tests of the object a ray leaves left out | CPU time, every ray leaving a surface tested against it | with them left out | ratio |");
+    println!("|---|---:|---:|---:|---:|");
+    for (p, t) in PEERS.iter().zip(&mut times) {
+        let (every, skipped) = (median(&mut t.cpu_noleave), median(&mut t.cpu));
+        println!(
+            "| {} | {} ({:.2} per pixel) | {:.2} ms | {:.2} ms | {:.2} |",
+            p.name,
+            t.stats.leaving_tests_skipped,
+            t.stats.leaving_tests_skipped as f64 / t.stats.pixels.max(1) as f64,
+            every,
+            skipped,
+            skipped / every
         );
     }
     println!();

@@ -600,6 +600,7 @@ fn format_stats(
          pruned: by depth {}, by contribution {}\n\
          skipped: {} shadow rays toward lights that could add nothing ({:.1}% of {} wanted)\n\
          culled: {} object tests of primary rays outside the objects' image windows ({:.3} per pixel)\n\
+         left out: {} tests of the object a ray leaves, which it cannot meet again ({:.3} per pixel)\n\
          media: false interfaces {}, total internal reflections {}, unmatched exits {}\n\
          stacks: deepest ray stack {}, deepest IOR stack {}\n\
          overflows: ray stack {}, IOR stack {}, crossing limit {}, ray limit {}, non-finite samples {}, \
@@ -618,6 +619,8 @@ fn format_stats(
         s.shadow_rays_skipped + s.shadow_rays,
         s.primary_tests_culled,
         per_pixel(s.primary_tests_culled),
+        s.leaving_tests_skipped,
+        per_pixel(s.leaving_tests_skipped),
         s.false_interfaces,
         s.total_internal_reflections,
         s.unmatched_exits,
@@ -766,6 +769,10 @@ fn describe<R: Real>(file: &str, parsed: &LoadedScene<'_, R>, f: Features, bvh: 
     if !bvh {
         skipped.push(
             "objects outside a primary ray's image window: not tested by it (render --stats counts them)",
+        );
+        skipped.push(
+            "the object a ray leaves, where it cannot meet it again (flat, or convex and left outward): \
+             not tested by it (render --stats counts them)",
         );
     }
     if f.shadows {

@@ -738,9 +738,18 @@ fn info_and_stats_say_what_the_peers_skip() {
     let culled = |err: &str| stat(err, "culled: ").1;
     let n = culled(&err);
     assert!(n > 64 * 48 && n < 64 * 48 * 5, "{err}");
+    // Shadow rays leave a sphere outward or the board upward and skip its test, reflections off the
+    // spheres too: more than one per pixel.
+    let left_out = |err: &str| stat(err, "left out: ").1;
+    assert!(left_out(&err) > 64 * 48, "{err}");
     let o = snell(&["info", &tiny]);
     assert!(
         stdout(&o).contains("  objects outside a primary ray's image window: not tested by it"),
+        "{}",
+        stdout(&o)
+    );
+    assert!(
+        stdout(&o).contains("  the object a ray leaves, where it cannot meet it again"),
         "{}",
         stdout(&o)
     );
@@ -757,8 +766,10 @@ fn info_and_stats_say_what_the_peers_skip() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(culled(&stderr(&o)), 0, "{}", stderr(&o));
+    assert_eq!(left_out(&stderr(&o)), 0, "{}", stderr(&o));
     let o = snell(&["info", &balls]);
     assert!(!stdout(&o).contains("image window"), "{}", stdout(&o));
+    assert!(!stdout(&o).contains("a ray leaves"), "{}", stdout(&o));
 }
 
 /// An image larger than the machine can hold is refused before anything is allocated, with a clear

@@ -8,7 +8,8 @@
 //! - the spawned origin lies on the side of the surface that `w` leaves towards (checked exactly, in
 //!   double-double arithmetic);
 //! - a ray leaving a planar shape, or leaving a closed or conical shape outward, never meets the same shape
-//!   again;
+//!   again, and these are exactly the rays for which `Shape::leaves_clear` holds (the tracer skips their
+//!   test of the shape they leave);
 //! - a ray going into a sphere or box meets the far side at the distance the exact geometry gives (not at a
 //!   tiny `t` near 0); into an open cone, it meets the far side or leaves through an open end as the exact
 //!   geometry says;
@@ -308,6 +309,28 @@ fn spawn<R: Real>(case: &Case<'_, R>, w: Vec3<R>, tally: &mut Tally) {
     // offset_ray_origin's side: w . n < 0 goes to the inside (against the stored normal).
     let outward = wn >= R::ZERO; // w . n is finite here
     let ctx = |what: &str| case.ctx(what, w, o);
+    // What the tracer skips: the test of the object a ray leaves, where the shape says it cannot
+    // meet it again. Those are the cases asserted below to meet nothing, and only those.
+    let leaves_clear = case.shape.leaves_clear(!outward);
+    assert_eq!(
+        leaves_clear,
+        (!closed && !cone)
+            || match case.shape {
+                Shape::Cone(c) if c.inside_out => !outward,
+                _ => outward,
+            },
+        "{}",
+        ctx("leaves_clear disagrees with the shape's kind")
+    );
+    if leaves_clear {
+        assert!(
+            again.is_none(),
+            "{}",
+            ctx(&format!(
+                "a ray the tracer skips the test of hit it: {again:?}"
+            ))
+        );
+    }
     if let Some(s) = side(case.shape, o) {
         let ok = if matches!(case.shape, Shape::Box(_)) {
             // A face at coordinate 0 has a zero error bound and no offset: the origin stays on it, which

@@ -399,3 +399,66 @@ fn primary_culling_changes_nothing() {
         sampled::<snell_core::Fixed>(s);
     }
 }
+
+/// Rays leaving a surface that skip the test of the object they leave, where it cannot meet them again
+/// (`Shape::leaves_clear`), give the image and counters of rays that test every object, but for the
+/// count of tests skipped; returns that count and whether the scene is searched through a BVH.
+fn leaving_skips_change_nothing<R: Real>(scene: &str) -> (u64, bool) {
+    let (w, h) = (40, 30);
+    let bvh = with_renderer::<R, _>(scene, |r| r.uses_bvh());
+    let ((on, s_on), _) = render_with::<R>(scene, w, h, |r| r.set_leaving_skips(true));
+    let ((off, s_off), _) = render_with::<R>(scene, w, h, |r| r.set_leaving_skips(false));
+    assert!(
+        on == off,
+        "{scene} ({}): skipping the objects rays leave changed the image",
+        R::NAME
+    );
+    assert_eq!(s_off.leaving_tests_skipped, 0, "{scene}");
+    assert_eq!(
+        Stats {
+            leaving_tests_skipped: 0,
+            ..s_on
+        },
+        s_off,
+        "{scene} ({})",
+        R::NAME
+    );
+    (s_on.leaving_tests_skipped, bvh)
+}
+
+/// Every example and the flat NFF sample, in `f32` and fixed point, `f64` on the peers: the same images
+/// with the tests of the objects rays leave skipped; flat lists skip some (a BVH scene none), and in the
+/// business card, every reflection (all leave a sphere outward) and every shadow ray skips one.
+#[test]
+fn skipping_the_object_a_ray_leaves_changes_nothing() {
+    let mut scenes = example_scenes();
+    scenes.push("data/nff/sample.nff".into());
+    scenes.push("data/nff/balls2.nff".into());
+    let mut skipped = 0;
+    for s in &scenes {
+        let (f, bvh) = leaving_skips_change_nothing::<f32>(s);
+        let (g, _) = leaving_skips_change_nothing::<snell_core::Fixed>(s);
+        if bvh {
+            assert_eq!((f, g), (0, 0), "{s}: a BVH scene skipped tests");
+        }
+        skipped += usize::from(f > 0 && g > 0);
+    }
+    assert!(
+        skipped >= 5,
+        "only {skipped} of {} scenes skipped tests",
+        scenes.len()
+    );
+    for s in [
+        "../examples/scenes/peers/tinyraytracer.snl",
+        "../examples/scenes/peers/business-card.snl",
+    ] {
+        assert!(leaving_skips_change_nothing::<f64>(s).0 > 0, "{s}");
+    }
+    let card = "../examples/scenes/peers/business-card.snl";
+    let ((_, stats), _) = render_with::<f32>(card, 40, 30, |_| {});
+    assert_eq!(
+        stats.leaving_tests_skipped,
+        stats.reflection_rays + stats.shadow_rays,
+        "{stats:?}"
+    );
+}
