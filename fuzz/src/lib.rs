@@ -355,25 +355,38 @@ pub fn render_checked<R: Real, const RAYS: usize, const MEDIA: usize>(
         "culling primary rays changed the counts ({}): {what}",
         R::NAME
     );
-    // Rays leaving a surface tested against the object they leave: the same pixels and counts, but
-    // for the tests left out.
+    // Rays leaving a surface tested against the object they leave: in fixed point, whose working range
+    // bounds every coordinate, the same pixels and counts, but for the tests left out. Floats have no
+    // such range, and an object's own test then meets it again (a plane hit 10^9 from where it is
+    // anchored, in `f32`, is met again 1,700 units on: self-intersection, where the rounding of the
+    // plane test outgrows the origin's offset), a hit the skip leaves out; so floats are
+    // compared on the example scenes (`tests/tests/scene_analysis.rs`), not here.
     let mut leaving = renderer;
     leaving.set_leaving_skips(false);
     let (pl, sl) = render(&leaving);
-    assert!(
-        pl == pixels,
-        "leaving out the object a ray leaves changed the pixels ({}): {what}",
-        R::NAME
-    );
-    assert_eq!(
-        Stats {
-            leaving_tests_skipped: 0,
-            ..stats
-        },
-        sl,
-        "leaving out the object a ray leaves changed the counts ({}): {what}",
-        R::NAME
-    );
+    if R::LIMITS.is_none() {
+        let ok = pl.iter().all(|p| p.is_finite());
+        assert!(
+            ok,
+            "a pixel without leaving skips is not finite ({}): {what}",
+            R::NAME
+        );
+    } else {
+        assert!(
+            pl == pixels,
+            "leaving out the object a ray leaves changed the pixels ({}): {what}",
+            R::NAME
+        );
+        assert_eq!(
+            Stats {
+                leaving_tests_skipped: 0,
+                ..stats
+            },
+            sl,
+            "leaving out the object a ray leaves changed the counts ({}): {what}",
+            R::NAME
+        );
+    }
     if !renderer.features().refraction {
         // Traced as a chain; the trace that assumes every feature takes the ray stack, and must
         // compute the same pixels and count the same work. The stack's shadow queries never consult the
