@@ -848,7 +848,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         } else if cfg!(target_arch = "arm") || self.leave_clear != [0; 2] {
             // Two chains on the desktop: one that skips the tests of the objects rays leave, and one
             // for scenes where nothing can be skipped (BVH scenes), which then pay nothing for it
-            // (balls2 1.9% fewer instructions than with the one chain). One on ARM, whose flash would
+            // (balls2 1.7% fewer instructions than with the one chain). One on ARM, whose flash would
             // hold both. The ray stack has one: splitting it was measured to help no scene by more
             // than 0.7%, and to cost the tinyraytracer scene 0.4%.
             self.trace_chain::<true>(ray, stats, scratch, mask)
