@@ -210,6 +210,7 @@ impl<'b, 'src, R> SceneBuffers<'b, 'src, R> {
     ///
     /// # Examples
     /// ```
+    /// # #[cfg(feature = "image-textures")] {
     /// use snell_core::{Image, TexelFormat, Texture, TriangleUv};
     /// use snell_dsl::{parse_scene, MaterialName, NamedImage, SceneBuffers};
     ///
@@ -234,6 +235,7 @@ impl<'b, 'src, R> SceneBuffers<'b, 'src, R> {
     /// let parsed = parse_scene::<f32>(src, buffers).unwrap();
     /// assert_eq!(parsed.scene.textures.len(), 1);
     /// assert_eq!(parsed.texture_names[0].name, "flag");
+    /// # }
     /// ```
     pub fn with_textures(
         mut self,
@@ -345,7 +347,8 @@ fn from_nom<'s>(src: &'s str) -> impl Fn(nom::Err<Fail<'s>>) -> Fail<'s> + 's {
     }
 }
 
-#[cfg(test)]
+// Written in `f64`, the reference type: without its feature they are left out.
+#[cfg(all(test, feature = "f64"))]
 mod tests {
     use super::*;
     use snell_core::Renderer;
