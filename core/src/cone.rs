@@ -539,7 +539,8 @@ fn root_is_clear<R: Real>(e: &CoefficientErrors, x: &Root) -> bool {
     x.t > et && x.h > eh && x.h < x.height - eh && x.r > er
 }
 
-#[cfg(test)]
+// Written in `f64` and fixed point beside `f32`: left out of builds without either.
+#[cfg(all(test, feature = "f64", feature = "fixed"))]
 mod tests {
     use super::*;
     use crate::ray::offset_ray_origin;

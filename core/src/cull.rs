@@ -363,7 +363,8 @@ fn bounding_sphere<R: Real>(o: &Object<R>) -> Option<(F64x3, f64)> {
     Some((centre, libm::sqrt(setup::dot(half, half))))
 }
 
-#[cfg(test)]
+// Written in `f64` and fixed point beside `f32`: left out of builds without either.
+#[cfg(all(test, feature = "f64", feature = "fixed"))]
 mod tests {
     use super::*;
     use crate::scene::{Camera, FieldOfView};

@@ -66,7 +66,8 @@ pub mod sample;
 pub mod scene;
 mod setup;
 pub mod shape;
-#[cfg(test)]
+// For the unit tests, which need `f64` and `fixed`.
+#[cfg(all(test, feature = "f64", feature = "fixed"))]
 mod test_rng;
 pub mod texture;
 pub mod trace;

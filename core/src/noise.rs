@@ -86,10 +86,12 @@ fn cell<R: Real>(x: R) -> (usize, R) {
 ///
 /// # Examples
 /// ```
+/// # #[cfg(feature = "f64")] {
 /// use snell_core::{noise::noise, Vec3};
 /// let n = noise(Vec3::new(3.14f64, 42.0, 7.0));
 /// assert!((n - 0.13691995878400012).abs() < 1e-15); // Perlin's reference value
 /// assert_eq!(noise(Vec3::new(1.0f32, 2.0, 3.0)), 0.0);
+/// # }
 /// ```
 pub fn noise<R: Real>(q: Vec3<R>) -> R {
     let (xi, x) = cell(q.x);
@@ -157,7 +159,8 @@ pub fn fractal<R: Real>(q: Vec3<R>, octaves: u8) -> R {
     }
 }
 
-#[cfg(test)]
+// Written in `f64` and fixed point beside `f32`: left out of builds without either.
+#[cfg(all(test, feature = "f64", feature = "fixed"))]
 mod tests {
     use super::*;
 

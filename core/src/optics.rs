@@ -166,7 +166,8 @@ fn attenuate<R: Real>(a: R, d: R) -> R {
     }
 }
 
-#[cfg(test)]
+// Written in `f64` and fixed point beside `f32`: left out of builds without either.
+#[cfg(all(test, feature = "f64", feature = "fixed"))]
 mod tests {
     use super::*;
 

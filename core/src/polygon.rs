@@ -152,7 +152,8 @@ pub fn triangulate<R: Real>(
     }
 }
 
-#[cfg(test)]
+// Written in `f64` and fixed point beside `f32`: left out of builds without either.
+#[cfg(all(test, feature = "f64", feature = "fixed"))]
 mod tests {
     use super::*;
 

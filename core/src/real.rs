@@ -482,7 +482,8 @@ pub(crate) fn tan_f64(x: f64) -> f64 {
     math::tan(x)
 }
 
-#[cfg(test)]
+// Written in `f64` and fixed point beside `f32`: left out of builds without either.
+#[cfg(all(test, feature = "f64", feature = "fixed"))]
 mod tests {
     use super::*;
 

@@ -153,9 +153,11 @@ impl<R: Real> Antialias<R> {
     ///
     /// # Examples
     /// ```
+    /// # #[cfg(feature = "antialias")] {
     /// use snell_core::{Antialias, AntialiasError};
     /// assert_eq!(Antialias::<f32>::stratified(16), Ok(Antialias::Stratified { side: 4 }));
     /// assert_eq!(Antialias::<f32>::stratified(8), Err(AntialiasError::NotSquare(8)));
+    /// # }
     /// ```
     pub fn stratified(samples: u32) -> Result<Self, AntialiasError> {
         check_count(samples)?;
@@ -178,10 +180,12 @@ impl<R: Real> Antialias<R> {
     ///
     /// # Examples
     /// ```
+    /// # #[cfg(feature = "antialias")] {
     /// use snell_core::Antialias;
     /// let a = Antialias::<f32>::adaptive(16, 1.0 / 255.0).unwrap();
     /// assert_eq!(a, Antialias::Adaptive { depth: 2, contrast: 1.0 / 255.0 });
     /// assert_eq!(a.samples(), 16);
+    /// # }
     /// ```
     pub fn adaptive(samples: u32, contrast: R) -> Result<Self, AntialiasError> {
         check_count(samples)?;
@@ -756,7 +760,9 @@ impl<R: Real> PixelGrid<'_, R> {
     }
 }
 
-#[cfg(test)]
+// Written in `f64` and fixed point beside `f32`, for the supersampling: left out of builds without
+// any of them.
+#[cfg(all(test, feature = "f64", feature = "fixed", feature = "antialias"))]
 mod tests {
     use super::*;
     use crate::material::{Component, Lobe, Material};

@@ -527,7 +527,8 @@ impl<'a, R: Real> Scene<'a, R> {
     }
 }
 
-#[cfg(test)]
+// Written in `f64` and fixed point beside `f32`: left out of builds without either.
+#[cfg(all(test, feature = "f64", feature = "fixed"))]
 mod tests {
     use super::*;
 

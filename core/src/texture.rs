@@ -103,12 +103,14 @@ impl<R: Real> Transform<R> {
     ///
     /// # Examples
     /// ```
+    /// # #[cfg(feature = "f64")] {
     /// use snell_core::{Transform, Vec3};
     /// // Checker squares of 0.5, turned 90 degrees about z, starting at x = 1.
     /// let t = Transform::new(Vec3::splat(0.5), Vec3::new(0.0, 0.0, 90.0), Vec3::new(1.0, 0.0, 0.0))
     ///     .unwrap();
     /// let q: Vec3<f64> = t.apply(Vec3::new(1.0, 0.5, 0.0));
     /// assert!((q.x - 1.0).abs() < 1e-12 && q.y.abs() < 1e-12);
+    /// # }
     /// ```
     pub fn new(scale: Vec3<R>, rotate: Vec3<R>, offset: Vec3<R>) -> Result<Self, TextureError> {
         if !(rotate.is_finite() && offset.is_finite()) {
@@ -991,7 +993,8 @@ pub fn scalar<R: Real>(c: Rgb<R>) -> R {
     ((c.r + c.g + c.b) * R::from_f64(1.0 / 3.0)).clamp_to(R::ZERO, R::ONE)
 }
 
-#[cfg(test)]
+// Written in `f64` and fixed point beside `f32`: left out of builds without either.
+#[cfg(all(test, feature = "f64", feature = "fixed"))]
 mod tests {
     use super::*;
 

@@ -1929,7 +1929,8 @@ fn analyse<R: Real>(scene: &Scene<'_, R>) -> (Features, R) {
     (f, bound)
 }
 
-#[cfg(test)]
+// Written in `f64` and fixed point beside `f32`: left out of builds without either.
+#[cfg(all(test, feature = "f64", feature = "fixed"))]
 mod tests {
     use super::*;
 

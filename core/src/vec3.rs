@@ -266,7 +266,8 @@ impl<R: Real> Mul<R> for Rgb<R> {
     }
 }
 
-#[cfg(test)]
+// Written in `f64` and fixed point beside `f32`: left out of builds without either.
+#[cfg(all(test, feature = "f64", feature = "fixed"))]
 mod tests {
     use super::*;
 
