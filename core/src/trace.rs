@@ -740,12 +740,6 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         done(best)
     }
 
-    /// The nearest hit of a primary ray among the objects of `mask` ([`Renderer::intersect_among`]).
-    #[inline]
-    fn intersect_primary(&self, ray: &Ray<R>, mask: ObjectMask) -> Option<(Hit<R>, usize)> {
-        self.intersect_among(ray, R::INFINITY, mask, &|_| false)
-    }
-
     /// The nearest hit along `ray` among the objects of `mask`: [`Renderer::intersect`] for all of
     /// them, [`Renderer::intersect_among`] for fewer.
     #[inline(always)]
@@ -753,7 +747,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         if mask == ALL_OBJECTS {
             self.intersect(ray, R::INFINITY)
         } else {
-            self.intersect_primary(ray, mask)
+            self.intersect_among(ray, R::INFINITY, mask, &|_| false)
         }
     }
 
@@ -848,9 +842,11 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         } else if cfg!(target_arch = "arm") || self.leave_clear != [0; 2] {
             // Two chains on the desktop: one that skips the tests of the objects rays leave, and one
             // for scenes where nothing can be skipped (BVH scenes), which then pay nothing for it
-            // (balls2 1.7% fewer instructions than with the one chain). One on ARM, whose flash would
-            // hold both. The ray stack has one: splitting it was measured to help no scene by more
-            // than 0.7%, and to cost the tinyraytracer scene 0.4%.
+            // (balls2 1.7% fewer instructions than with the one chain). One on ARM: the Cortex-M0's
+            // flash has no room for both, and on the Cortex-M4F two chains were measured slower on
+            // the business card (1,598 -> 1,639 instructions a pixel) for 14 KB more flash. The ray
+            // stack has one: splitting it was measured to help no scene by more than 0.7%, and to
+            // cost the tinyraytracer scene 0.4%.
             self.trace_chain::<true>(ray, stats, scratch, mask)
         } else {
             self.trace_chain::<false>(ray, stats, scratch, mask)

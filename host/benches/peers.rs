@@ -203,36 +203,22 @@ fn main() {
         );
     }
     println!();
-    println!("| peer | primary-ray object tests culled | CPU time, every primary ray tested against every object | with culling | ratio |");
-    println!("|---|---:|---:|---:|---:|");
-    for (p, t) in PEERS.iter().zip(&mut times) {
-        let (every, culled) = (median(&mut t.cpu_nocull), median(&mut t.cpu));
-        println!(
-            "| {} | {} ({:.2} per pixel) | {:.2} ms | {:.2} ms | {:.2} |",
-            p.name,
-            t.stats.primary_tests_culled,
-            t.stats.primary_tests_culled as f64 / t.stats.pixels.max(1) as f64,
-            every,
-            culled,
-            culled / every
-        );
-    }
-    println!();
-    println!("| peer | tests of the object a ray leaves left out | CPU time, every ray leaving a surface tested against it | with them left out | ratio |");
-    println!("|---|---:|---:|---:|---:|");
-    for (p, t) in PEERS.iter().zip(&mut times) {
-        let (every, skipped) = (median(&mut t.cpu_noleave), median(&mut t.cpu));
-        println!(
-            "| {} | {} ({:.2} per pixel) | {:.2} ms | {:.2} ms | {:.2} |",
-            p.name,
-            t.stats.leaving_tests_skipped,
-            t.stats.leaving_tests_skipped as f64 / t.stats.pixels.max(1) as f64,
-            every,
-            skipped,
-            skipped / every
-        );
-    }
-    println!();
+    tests_left_out(
+        &mut times,
+        "primary-ray object tests culled",
+        "every primary ray tested against every object",
+        "with culling",
+        |s| s.primary_tests_culled,
+        |t| &mut t.cpu_nocull,
+    );
+    tests_left_out(
+        &mut times,
+        "tests of the object a ray leaves left out",
+        "every ray leaving a surface tested against it",
+        "with them left out",
+        |s| s.leaving_tests_skipped,
+        |t| &mut t.cpu_noleave,
+    );
     println!(
         "| peer | size | 1 thread, CPU time: median (fastest) | 1 thread, wall (min-max) | target | met (CPU: median, fastest) | rays/pixel | 1 thread, pool | 2 threads | speed-up (median of rounds) |"
     );
@@ -266,4 +252,32 @@ fn main() {
             median(&mut t.ratio),
         );
     }
+}
+
+/// A table of object tests a saving leaves out (in all and per pixel) and the one-thread CPU time
+/// without the saving (`without`, that column's `heading`) and with it.
+fn tests_left_out(
+    times: &mut [Times],
+    count: &str,
+    heading: &str,
+    with: &str,
+    left_out: impl Fn(&Stats) -> u64,
+    without: impl Fn(&mut Times) -> &mut Vec<f64>,
+) {
+    println!("| peer | {count} | CPU time, {heading} | {with} | ratio |");
+    println!("|---|---:|---:|---:|---:|");
+    for (p, t) in PEERS.iter().zip(times.iter_mut()) {
+        let (off, on) = (median(without(t)), median(&mut t.cpu));
+        let n = left_out(&t.stats);
+        println!(
+            "| {} | {} ({:.2} per pixel) | {:.2} ms | {:.2} ms | {:.2} |",
+            p.name,
+            n,
+            n as f64 / t.stats.pixels.max(1) as f64,
+            off,
+            on,
+            on / off
+        );
+    }
+    println!();
 }
