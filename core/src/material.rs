@@ -158,6 +158,128 @@ pub struct Material<R> {
     dielectric: Option<u8>,
     bindings: HVec<TextureBinding, MAX_BINDINGS>,
     select: Option<Select>,
+    /// The components summed per kind, kept with them.
+    lobes: Lobes<R>,
+}
+
+/// What shading needs of a material's components, summed per kind of lobe in the components' order:
+/// made whenever they change ([`Material::push`], [`Material::shade_into`]), so that the tracer shades
+/// a hit without walking the components and matching their kinds (x86-64: the business card 6% fewer
+/// instructions).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Lobes<R> {
+    /// Sum of `colour * ka` over the Lambert lobes: the ambient term before the scene's ambient light.
+    pub ambient: Rgb<R>,
+    /// Sum of `kd * colour` over the Lambert lobes: the diffuse term before `cos` and the light.
+    pub diffuse: Rgb<R>,
+    /// Sum of `colour * weight` over the mirror lobes.
+    pub mirror: Rgb<R>,
+    /// `(ks, exponent)` of each highlight lobe, the first `highlight_count`.
+    pub highlights: [(R, R); MAX_COMPONENTS],
+    pub highlight_count: u8,
+    /// A Lambert or highlight lobe of positive weight: the material needs lights.
+    pub needs_lights: bool,
+}
+
+/// Equal sums: the highlights past the count (left from an earlier material) do not count.
+impl<R: PartialEq> PartialEq for Lobes<R> {
+    fn eq(&self, o: &Self) -> bool {
+        self.ambient == o.ambient
+            && self.diffuse == o.diffuse
+            && self.mirror == o.mirror
+            && self.highlights[..usize::from(self.highlight_count)]
+                == o.highlights[..usize::from(o.highlight_count)]
+            && self.needs_lights == o.needs_lights
+    }
+}
+
+/// Running sums of [`Lobes`], in locals: stored once at the end (stores of zeros first were merged into
+/// a `memset` call, on ARM dearer than the sums).
+struct LobeSums<R> {
+    ambient: Rgb<R>,
+    diffuse: Rgb<R>,
+    mirror: Rgb<R>,
+    count: u8,
+    needs_lights: bool,
+}
+
+impl<R: Real> LobeSums<R> {
+    #[inline(always)]
+    fn new() -> Self {
+        Self {
+            ambient: Rgb::BLACK,
+            diffuse: Rgb::BLACK,
+            mirror: Rgb::BLACK,
+            count: 0,
+            needs_lights: false,
+        }
+    }
+
+    /// Adds component `c`; a highlight's terms go to `highlights`.
+    #[inline(always)]
+    fn add(&mut self, c: &Component<R>, highlights: &mut [(R, R); MAX_COMPONENTS]) {
+        match c.lobe {
+            Lobe::Lambert { color, ka } => {
+                self.ambient += color * ka;
+                self.diffuse += color * c.weight;
+                self.needs_lights |= c.weight > R::ZERO;
+            }
+            Lobe::Highlight { exponent } => {
+                // Never full: as many entries as components.
+                if let Some(h) = highlights.get_mut(usize::from(self.count)) {
+                    *h = (c.weight, exponent);
+                    self.count += 1;
+                }
+                self.needs_lights |= c.weight > R::ZERO;
+            }
+            Lobe::Mirror { color } => self.mirror += color * c.weight,
+            Lobe::Dielectric(_) => {}
+        }
+    }
+
+    #[inline(always)]
+    fn store(self, l: &mut Lobes<R>) {
+        l.ambient = self.ambient;
+        l.diffuse = self.diffuse;
+        l.mirror = self.mirror;
+        l.highlight_count = self.count;
+        l.needs_lights = self.needs_lights;
+    }
+}
+
+impl<R: Real> Lobes<R> {
+    /// Makes these the sums of `components`.
+    fn sum(&mut self, components: &[Component<R>]) {
+        let mut sums = LobeSums::new();
+        for c in components {
+            sums.add(c, &mut self.highlights);
+        }
+        sums.store(self);
+    }
+}
+
+/// Applies a texture's value `v` to component `c` as `target` says.
+#[inline(always)]
+fn bind<R: Real>(c: &mut Component<R>, target: TextureTarget, v: Rgb<R>) {
+    match target {
+        TextureTarget::Color => match &mut c.lobe {
+            Lobe::Lambert { color, .. } | Lobe::Mirror { color } => *color *= v,
+            _ => {}
+        },
+        TextureTarget::Weight | TextureTarget::InverseWeight => {
+            let s = scalar(v);
+            let k = if target == TextureTarget::Weight {
+                s
+            } else {
+                R::ONE - s
+            };
+            c.weight *= k;
+            // The whole lobe fades: a Lambert lobe's ambient term too.
+            if let Lobe::Lambert { ka, .. } = &mut c.lobe {
+                *ka *= k;
+            }
+        }
+    }
 }
 
 fn non_negative<R: Real>(v: R) -> bool {
@@ -224,6 +346,7 @@ impl<R: Real> Material<R> {
         if matches!(c.lobe, Lobe::Dielectric(_)) {
             self.dielectric = Some(index);
         }
+        self.lobes.sum(&self.components);
         Ok(())
     }
 
@@ -308,29 +431,11 @@ impl<R: Real> Material<R> {
         m.bindings.clear();
         for b in &self.bindings {
             let v = value(b.texture);
-            let Some(c) = m.components.get_mut(b.component as usize) else {
-                continue;
-            };
-            match b.target {
-                TextureTarget::Color => match &mut c.lobe {
-                    Lobe::Lambert { color, .. } | Lobe::Mirror { color } => *color *= v,
-                    _ => {}
-                },
-                TextureTarget::Weight | TextureTarget::InverseWeight => {
-                    let s = scalar(v);
-                    let k = if b.target == TextureTarget::Weight {
-                        s
-                    } else {
-                        R::ONE - s
-                    };
-                    c.weight *= k;
-                    // The whole lobe fades: a Lambert lobe's ambient term too.
-                    if let Lobe::Lambert { ka, .. } = &mut c.lobe {
-                        *ka *= k;
-                    }
-                }
+            if let Some(c) = m.components.get_mut(b.component as usize) {
+                bind(c, b.target, v);
             }
         }
+        m.lobes.sum(&m.components);
     }
 
     /// The weight of the dielectric component at one point (its weight bindings applied, `value(t)` being
@@ -349,9 +454,128 @@ impl<R: Real> Material<R> {
     }
 
     /// True when the material has a lobe that needs light: Lambert or highlight.
+    #[inline(always)]
     pub fn needs_lights(&self) -> bool {
-        self.components.iter().any(|c| {
-            c.weight > R::ZERO && matches!(c.lobe, Lobe::Lambert { .. } | Lobe::Highlight { .. })
-        })
+        self.lobes.needs_lights
+    }
+
+    /// The components summed per kind.
+    #[inline(always)]
+    pub(crate) fn lobes(&self) -> &Lobes<R> {
+        &self.lobes
+    }
+}
+
+// Seeded by the core's generator, which is built with `f64` and `fixed`.
+#[cfg(all(test, feature = "f64", feature = "fixed"))]
+mod tests {
+    use super::*;
+    use crate::test_rng::Rng;
+
+    /// A random valid material of one to four components, with up to four random bindings.
+    fn material(rng: &mut Rng) -> Material<f32> {
+        let mut m = Material::default();
+        let n = 1 + (rng.next() * 4.0) as usize;
+        let color = |rng: &mut Rng| {
+            let c = rng.next() as f32;
+            Rgb::new(
+                c,
+                rng.next() as f32,
+                if rng.next() < 0.2 { 0.0 } else { 0.7 },
+            )
+        };
+        for _ in 0..n {
+            let weight = if rng.next() < 0.2 {
+                0.0
+            } else {
+                rng.range(0.0, 2.0) as f32
+            };
+            let lobe = match (rng.next() * 4.0) as u32 {
+                0 => Lobe::Lambert {
+                    color: color(rng),
+                    ka: rng.next() as f32,
+                },
+                1 => Lobe::Highlight {
+                    exponent: rng.range(1.0, 200.0) as f32,
+                },
+                2 => Lobe::Mirror { color: color(rng) },
+                _ if m.dielectric().is_none() => Lobe::Dielectric(Dielectric {
+                    ior: 1.5,
+                    absorption: Rgb::WHITE,
+                    priority: 0,
+                }),
+                _ => Lobe::Highlight { exponent: 8.0 },
+            };
+            m.push(Component { weight, lobe }).unwrap();
+        }
+        for _ in 0..(rng.next() * 5.0) as usize {
+            let target = match (rng.next() * 3.0) as u32 {
+                0 => TextureTarget::Color,
+                1 => TextureTarget::Weight,
+                _ => TextureTarget::InverseWeight,
+            };
+            let component = (rng.next() * n as f64) as u8;
+            // Colour bindings on lobes without colour are refused: that is `bind`'s to test.
+            let _ = m.bind(TextureBinding {
+                component,
+                target,
+                texture: (rng.next() * 3.0) as u16,
+            });
+        }
+        m
+    }
+
+    /// The sums the tracer shades with, walked from the components as the tracer once did per hit.
+    fn walked(c: &[Component<f32>]) -> Lobes<f32> {
+        let mut l = Lobes::default();
+        for c in c {
+            match c.lobe {
+                Lobe::Lambert { color, ka } => {
+                    l.ambient += color * ka;
+                    l.diffuse += color * c.weight;
+                }
+                Lobe::Highlight { exponent } => {
+                    l.highlights[usize::from(l.highlight_count)] = (c.weight, exponent);
+                    l.highlight_count += 1;
+                }
+                Lobe::Mirror { color } => l.mirror += color * c.weight,
+                Lobe::Dielectric(_) => {}
+            }
+        }
+        l.needs_lights = c.iter().any(|c| {
+            c.weight > 0.0 && matches!(c.lobe, Lobe::Lambert { .. } | Lobe::Highlight { .. })
+        });
+        l
+    }
+
+    fn check(m: &Material<f32>, what: &str, seed: u64) {
+        let want = walked(m.components());
+        assert_eq!(*m.lobes(), want, "{what}, seed {seed}: {m:?}");
+        assert_eq!(m.needs_lights(), want.needs_lights, "{what}, seed {seed}");
+    }
+
+    /// The summed lobes follow the components wherever they change: as a material is built, and when
+    /// textures shade it into a buffer that held another material (whose sums must not survive).
+    #[test]
+    fn lobes_are_the_sums_of_the_components_after_every_change() {
+        for seed in 0..2000u64 {
+            let mut rng = Rng(seed);
+            let m = material(&mut rng);
+            check(&m, "built", seed);
+            let values = [
+                Rgb::new(0.25f32, 0.5, 1.0),
+                Rgb::splat(0.0),
+                Rgb::new(2.0, 0.1, 0.3),
+            ];
+            let mut shaded = material(&mut rng);
+            m.shade_into(&mut shaded, |t| values[usize::from(t)]);
+            check(&shaded, "shaded", seed);
+            assert_eq!(
+                shaded.components().len(),
+                m.components().len(),
+                "seed {seed}"
+            );
+            assert_eq!(shaded, m.shade(|t| values[usize::from(t)]), "seed {seed}");
+        }
     }
 }

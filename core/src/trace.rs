@@ -17,7 +17,7 @@ use heapless::Vec as HVec;
 use crate::bvh::Bvh;
 use crate::cull::{ObjectMask, PrimaryCull, RowCull, ALL_OBJECTS};
 use crate::feature::{BuildFeature, DIELECTRICS, IMAGE_TEXTURES, TEXTURES};
-use crate::material::{Lobe, Material, TextureTarget};
+use crate::material::{Lobe, Lobes, Material, TextureTarget};
 use crate::media::{priority, IorStack};
 use crate::optics::{beer_lambert, reflect, refract, Interface};
 use crate::ray::{offset_ray_origin, offset_ray_origin_to, Ray};
@@ -933,16 +933,16 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                 break;
             }
             let (mat_index, is_shaded) = self.surface(obj, &h, shaded);
-            let mat = if is_shaded {
-                &*shaded
+            let lobes = if is_shaded {
+                shaded.lobes()
             } else {
-                &materials[mat_index as usize]
+                materials[mat_index as usize].lobes()
             };
             let Arrival { nf, c1, nsf, .. } = Arrival::at(&ray, &h);
             let leave_clear = if LEAVING { self.leave_clear } else { [0; 2] };
             let mut origins = Origins::new(&h, obj, leave_clear);
             let (lit, reflect_weight) = self.shade::<false>(
-                mat,
+                lobes,
                 &h,
                 &ray,
                 nsf,
@@ -1030,6 +1030,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             } else {
                 &materials[mat_index as usize]
             };
+            let lobes = mat.lobes();
             let Arrival {
                 entering,
                 nf,
@@ -1116,7 +1117,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
 
             let mut origins = Origins::new(&h, obj, self.leave_clear);
             let (radiance, reflect_weight) = self.shade::<true>(
-                mat,
+                lobes,
                 &h,
                 &ray,
                 nsf,
@@ -1184,7 +1185,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     #[inline(always)]
     fn shade<const GLASS: bool>(
         &self,
-        mat: &Material<R>,
+        lobes: &Lobes<R>,
         h: &Hit<R>,
         ray: &Ray<R>,
         nsf: Vec3<R>,
@@ -1195,25 +1196,20 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
         reflect_weight: Rgb<R>,
     ) -> (Rgb<R>, Rgb<R>) {
         let mut radiance = Rgb::BLACK;
-        let mut reflect_weight = reflect_weight;
-        for c in mat.components() {
-            match c.lobe {
-                Lobe::Lambert { color, ka } if self.features.ambient => {
-                    radiance += self.scene.ambient * color * ka;
-                }
-                Lobe::Mirror { color } => reflect_weight += color * c.weight,
-                _ => {}
-            }
+        if self.features.ambient {
+            radiance = self.scene.ambient * lobes.ambient;
         }
-        if self.features.shadows && mat.needs_lights() {
+        let reflect_weight = reflect_weight + lobes.mirror;
+        if self.features.shadows && lobes.needs_lights {
             radiance +=
-                self.direct_light::<GLASS>(mat, h, ray, nsf, media, stats, occluders, origins);
+                self.direct_light::<GLASS>(lobes, h, ray, nsf, media, stats, occluders, origins);
         }
         (radiance, reflect_weight)
     }
 
     /// The material of object `obj` at hit `h`: its index (a selection resolved to the material selected
     /// there) and whether textures drive it; then `shaded` holds the material with their values applied
+    /// there.
     #[inline(always)]
     fn surface(&self, obj: usize, h: &Hit<R>, shaded: &mut Material<R>) -> (u16, bool) {
         if !self.textured() {
@@ -1308,8 +1304,9 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
 
     /// Lambert and highlight light from every unshadowed light, before the path throughput.
     ///
-    /// Each light's unshadowed terms (`kd cos` per Lambert lobe, `ks (R . V)^e` per highlight) are formed
-    /// first; the shadow ray can only scale them by a transmittance in `[0, 1]`, so where they are all 0
+    /// Each light's unshadowed terms (the material's summed `kd colour` times `cos`, and the sum of
+    /// `ks (R . V)^e` over its highlights; see [`Lobes`]) are formed first; the shadow ray can only scale
+    /// them by a transmittance in `[0, 1]`, so where they are all 0
     /// (a highlight of a large exponent away from its peak underflows to exactly 0; a black lobe) the
     /// light cannot add anything and its shadow ray is skipped, counted in
     /// [`Stats::shadow_rays_skipped`]. The sum is then formed exactly as it would be without the test.
@@ -1325,7 +1322,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     #[cfg_attr(all(target_arch = "arm", not(target_has_atomic = "32")), inline)]
     fn direct_light<const GLASS: bool>(
         &self,
-        mat: &Material<R>,
+        lobes: &Lobes<R>,
         h: &Hit<R>,
         ray: &Ray<R>,
         nf: Vec3<R>,
@@ -1336,7 +1333,7 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     ) -> Rgb<R> {
         let mut out = Rgb::BLACK;
         let wo = -ray.d;
-        let components = mat.components();
+        let highlights = &lobes.highlights[..usize::from(lobes.highlight_count)];
         for (index, light) in self.scene.lights.iter().enumerate() {
             let to_light = light.position - h.p;
             let dist = to_light.length();
@@ -1348,25 +1345,19 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
             if !(cos > R::ZERO) {
                 continue;
             }
-            let mut terms = [R::ZERO; crate::material::MAX_COMPONENTS];
-            let mut lit = false;
-            for (t, c) in terms.iter_mut().zip(components) {
-                match c.lobe {
-                    Lobe::Lambert { color, .. } => {
-                        *t = c.weight * cos;
-                        lit |= *t > R::ZERO && !color.is_black();
+            let diffuse = lobes.diffuse * cos;
+            let mut lit = !diffuse.is_black();
+            let mut highlight = R::ZERO;
+            if !highlights.is_empty() {
+                let r = nf * (cos * R::TWO) - l;
+                // At most 1 for unit vectors; clamped so that rounding cannot grow it through a large
+                // exponent.
+                let s = r.dot(wo).min(R::ONE);
+                if s > R::ZERO {
+                    for &(ks, exponent) in highlights {
+                        highlight += ks * phong_power(s, exponent);
                     }
-                    Lobe::Highlight { exponent } => {
-                        let r = nf * (cos * R::TWO) - l;
-                        // At most 1 for unit vectors; clamped so that rounding cannot grow it
-                        // through a large exponent.
-                        let s = r.dot(wo).min(R::ONE);
-                        if s > R::ZERO {
-                            *t = c.weight * phong_power(s, exponent);
-                            lit |= *t > R::ZERO;
-                        }
-                    }
-                    _ => {}
+                    lit |= highlight > R::ZERO;
                 }
             }
             if self.skip_dark_lights && (!lit || light.intensity.is_black()) {
@@ -1384,12 +1375,9 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
                 continue;
             }
             let cl = light.intensity * tr;
-            for (&t, c) in terms.iter().zip(components) {
-                match c.lobe {
-                    Lobe::Lambert { color, .. } => out += cl * color * t,
-                    Lobe::Highlight { .. } => out += cl * t,
-                    _ => {}
-                }
+            out += cl * diffuse;
+            if !highlights.is_empty() {
+                out += cl * highlight;
             }
         }
         out
