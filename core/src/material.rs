@@ -164,7 +164,7 @@ pub struct Material<R> {
 
 /// What shading needs of a material's components, summed per kind of lobe in the components' order:
 /// made whenever they change ([`Material::push`], [`Material::shade_into`]), so that the tracer shades
-/// a hit without walking the components and matching their kinds (x86-64: the business card 6% fewer
+/// a hit without walking the components and matching their kinds (x86-64: the business card 5.4% fewer
 /// instructions).
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct Lobes<R> {
