@@ -51,8 +51,9 @@ if [ ! -x "$llvm_size" ]; then
 fi
 
 # ---- firmware configurations: name, target, cargo profile, feature arguments, QEMU machine arguments.
-# m0 and m4f are the firmware as shipped (f32 and fixed point, dielectrics, the BVH; no textures, which the
-# scenes do not use); m4f-f64 adds f64 rows for comparison.
+# m0 and m4f are the firmware as shipped (f32 and fixed point, dielectrics, the BVH, solid textures for the
+# business card's floor; no image textures, which no firmware scene uses); m4f-f64 is f64 alone, for
+# comparison (no textures: its scenes have none).
 configs=(
   "m0|thumbv6m-none-eabi|size||-cpu cortex-m0 -machine microbit"
   "m4f|thumbv7em-none-eabihf|release||-cpu cortex-m4 -machine mps2-an386"
