@@ -1212,8 +1212,14 @@ impl<'s, 'a, R: Real, const RAYS: usize, const MEDIA: usize> Renderer<'s, 'a, R,
     /// there.
     #[inline(always)]
     fn surface(&self, obj: usize, h: &Hit<R>, shaded: &mut Material<R>) -> (u16, bool) {
+        let index = self.scene.objects[obj].material;
         if !self.textured() {
-            return (self.scene.objects[obj].material, false);
+            return (index, false);
+        }
+        // A plain material in a textured scene (the business card's spheres) needs no call.
+        let m = &self.scene.materials[index as usize];
+        if m.bindings().is_empty() && m.selection().is_none() {
+            return (index, false);
         }
         self.textured_surface(obj, h, shaded)
     }
