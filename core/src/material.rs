@@ -193,68 +193,38 @@ impl<R: PartialEq> PartialEq for Lobes<R> {
     }
 }
 
-/// Running sums of [`Lobes`], in locals: stored once at the end (stores of zeros first were merged into
-/// a `memset` call, on ARM dearer than the sums).
-struct LobeSums<R> {
-    ambient: Rgb<R>,
-    diffuse: Rgb<R>,
-    mirror: Rgb<R>,
-    count: u8,
-    needs_lights: bool,
-}
-
-impl<R: Real> LobeSums<R> {
-    #[inline(always)]
-    fn new() -> Self {
-        Self {
-            ambient: Rgb::BLACK,
-            diffuse: Rgb::BLACK,
-            mirror: Rgb::BLACK,
-            count: 0,
-            needs_lights: false,
-        }
-    }
-
-    /// Adds component `c`; a highlight's terms go to `highlights`.
-    #[inline(always)]
-    fn add(&mut self, c: &Component<R>, highlights: &mut [(R, R); MAX_COMPONENTS]) {
-        match c.lobe {
-            Lobe::Lambert { color, ka } => {
-                self.ambient += color * ka;
-                self.diffuse += color * c.weight;
-                self.needs_lights |= c.weight > R::ZERO;
-            }
-            Lobe::Highlight { exponent } => {
-                // Never full: as many entries as components.
-                if let Some(h) = highlights.get_mut(usize::from(self.count)) {
-                    *h = (c.weight, exponent);
-                    self.count += 1;
-                }
-                self.needs_lights |= c.weight > R::ZERO;
-            }
-            Lobe::Mirror { color } => self.mirror += color * c.weight,
-            Lobe::Dielectric(_) => {}
-        }
-    }
-
-    #[inline(always)]
-    fn store(self, l: &mut Lobes<R>) {
-        l.ambient = self.ambient;
-        l.diffuse = self.diffuse;
-        l.mirror = self.mirror;
-        l.highlight_count = self.count;
-        l.needs_lights = self.needs_lights;
-    }
-}
-
 impl<R: Real> Lobes<R> {
-    /// Makes these the sums of `components`.
+    /// Makes these the sums of `components`. The sums are formed in locals and stored once: written
+    /// field by field from zeros, LLVM merged the stores into a `memset` call, on ARM dearer than the
+    /// sums (a textured hit does this for every hit).
     fn sum(&mut self, components: &[Component<R>]) {
-        let mut sums = LobeSums::new();
+        let (mut ambient, mut diffuse, mut mirror) = (Rgb::BLACK, Rgb::BLACK, Rgb::BLACK);
+        let mut count = 0u8;
+        let mut needs_lights = false;
         for c in components {
-            sums.add(c, &mut self.highlights);
+            match c.lobe {
+                Lobe::Lambert { color, ka } => {
+                    ambient += color * ka;
+                    diffuse += color * c.weight;
+                    needs_lights |= c.weight > R::ZERO;
+                }
+                Lobe::Highlight { exponent } => {
+                    // Never full: as many entries as components.
+                    if let Some(h) = self.highlights.get_mut(usize::from(count)) {
+                        *h = (c.weight, exponent);
+                        count += 1;
+                    }
+                    needs_lights |= c.weight > R::ZERO;
+                }
+                Lobe::Mirror { color } => mirror += color * c.weight,
+                Lobe::Dielectric(_) => {}
+            }
         }
-        sums.store(self);
+        self.ambient = ambient;
+        self.diffuse = diffuse;
+        self.mirror = mirror;
+        self.highlight_count = count;
+        self.needs_lights = needs_lights;
     }
 }
 
@@ -442,15 +412,14 @@ impl<R: Real> Material<R> {
     /// the value of texture `t` there), without copying the material as [`Material::shade`] does.
     pub fn dielectric_weight_at(&self, mut value: impl FnMut(u16) -> Rgb<R>) -> Option<R> {
         let i = self.dielectric?;
-        let mut w = self.components[i as usize].weight;
+        let mut c = self.components[i as usize];
+        // A dielectric has no colour to bind ([`Material::bind`] refuses it): only weights apply.
         for b in self.bindings.iter().filter(|b| b.component == i) {
-            match b.target {
-                TextureTarget::Color => {}
-                TextureTarget::Weight => w *= scalar(value(b.texture)),
-                TextureTarget::InverseWeight => w *= R::ONE - scalar(value(b.texture)),
+            if b.target != TextureTarget::Color {
+                bind(&mut c, b.target, value(b.texture));
             }
         }
-        Some(w)
+        Some(c.weight)
     }
 
     /// True when the material has a lobe that needs light: Lambert or highlight.
